@@ -1,0 +1,12 @@
+# The `deixis` command-line program: one executable, one source file per subcommand.
+set(DEIXIS_CLI_SOURCES main.cpp retarget_command.cpp)
+if(DEIXIS_BUILD_DEVICES AND TARGET deixis_devices)
+  list(APPEND DEIXIS_CLI_SOURCES devices_command.cpp)
+endif()
+add_executable(deixis ${DEIXIS_CLI_SOURCES})
+target_link_libraries(deixis PRIVATE deixis_warnings deixis::engine deixis::weights deixis::ik)
+if(DEIXIS_BUILD_DEVICES AND TARGET deixis_devices)
+  target_link_libraries(deixis PRIVATE deixis_devices)
+  target_compile_definitions(deixis PRIVATE DEIXIS_HAVE_DEVICES=1)
+endif()
+install(TARGETS deixis RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,1 @@
+# devices/: HID drivers (see issue 5)

@@ -1,0 +1,1 @@
+deixis_header_module(engine DEPS deixis::features)

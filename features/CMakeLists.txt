@@ -1,0 +1,1 @@
+deixis_header_module(features DEPS Eigen3::Eigen)
