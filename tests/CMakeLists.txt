@@ -2,13 +2,22 @@ find_package(Catch2 2 REQUIRED)
 
 add_library(deixis_catch_main STATIC catch_main.cpp)
 target_link_libraries(deixis_catch_main PUBLIC Catch2::Catch2)
+add_library(deixis_catch_main_shared STATIC shared_data_main.cpp)
+target_link_libraries(deixis_catch_main_shared PUBLIC Catch2::Catch2)
+target_compile_definitions(deixis_catch_main_shared PRIVATE DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}")
 
 # deixis_add_test(name SOURCES ... LIBS ... [SHARED_DATA]): one Catch2 executable,
-# one ctest entry. Exit code 77 means "skipped" (used when ../shared is absent).
+# one ctest entry. SHARED_DATA tests define `deixis_required_shared_path` and
+# exit with 77 ("skipped" to ctest) when ../shared does not have it.
 function(deixis_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ARGS" ${ARGN})
+  cmake_parse_arguments(T "SHARED_DATA" "" "SOURCES;LIBS;ARGS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE deixis_catch_main deixis_warnings ${T_LIBS})
+  if(T_SHARED_DATA)
+    target_link_libraries(${name} PRIVATE deixis_catch_main_shared)
+  else()
+    target_link_libraries(${name} PRIVATE deixis_catch_main)
+  endif()
+  target_link_libraries(${name} PRIVATE deixis_warnings ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}"
     DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
