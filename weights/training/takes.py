@@ -111,7 +111,7 @@ def read_take(path):
         lines.pop()
     if not lines or lines[0].strip() != f'# {FORMAT_TAG}':
         fail(1, f"first line must be '# {FORMAT_TAG}'")
-    meta = {}
+    meta, meta_line = {}, {}
     n = 1
     while n < len(lines) and lines[n].startswith('#'):
         body = lines[n][1:].strip()
@@ -119,6 +119,7 @@ def read_take(path):
             fail(n + 1, "header line must be '# key: value'")
         k, v = body.split(':', 1)
         meta[k.strip()] = v.strip()
+        meta_line[k.strip()] = n + 1
         n += 1
     for key in ('person', 'height_m', 'category'):
         if key not in meta:
@@ -126,11 +127,11 @@ def read_take(path):
     try:
         height = float(meta['height_m'])
     except ValueError:
-        fail(n, f"height_m {meta['height_m']!r} is not a number")
+        fail(meta_line['height_m'], f"height_m {meta['height_m']!r} is not a number")
     if not (math.isfinite(height) and 0.5 <= height <= 2.5):
-        fail(n, f'height_m {height} outside 0.5 .. 2.5 m')
+        fail(meta_line['height_m'], f'height_m {height} outside 0.5 .. 2.5 m')
     if meta['category'] not in CATEGORIES:
-        fail(n, f"category {meta['category']!r} is not one of {', '.join(CATEGORIES)}")
+        fail(meta_line['category'], f"category {meta['category']!r} is not one of {', '.join(CATEGORIES)}")
     if n >= len(lines):
         fail(n + 1, 'missing column header row')
     header = [c.strip() for c in lines[n].split(',')]

@@ -1,0 +1,246 @@
+"""Writes weights/EVALUATION.md: the paper's Table 2 on the generated test people.
+
+Each test take drives an avatar of the same height whose target comes from
+another take of the same person and category (for two-target takes the
+avatar's target moves with the user's transition). Errors are taken at the
+user's completion states (first frame of each Hold), from the network's
+output for that frame, in the avatar's root frame.
+
+The shipped model and the official checkpoint run through the C++ path
+(`deixis retarget`); the MLP baseline runs in PyTorch (rollout.py). The
+official checkpoint is converted to a temporary file at run time with
+weights/export.py and never stored.
+"""
+import argparse
+import csv
+import datetime
+import glob
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import torch
+
+from features import matrix_to_quat, quat_to_matrix, tip_from_output, yaw_matrix
+from metrics import aim_straight_tip, pointing_errors, touching_error_cm
+from model import make_model
+from rollout import retarget
+from takes import completion_frames, read_take
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.normpath(os.path.join(HERE, '..', '..'))
+# Arbitrary rooms, so that the world <-> root transforms are exercised too.
+USER_ROOT = (0.5, 1.6, -1.0, 20.0)
+AVATAR_ROOT = (-2.0, 0.0, 3.0, -40.0)
+
+
+def avatar_target_track(user, partner):
+    """Partner's target(s), moving with the user's own transition fraction."""
+    a = [float(v) for v in partner.extra['targets'].split()]
+    b = [float(v) for v in user.extra['targets'].split()]
+    pa = np.array(a).reshape(-1, 3)
+    if len(pa) == 1:
+        return np.repeat(pa, user.n_frames, axis=0)
+    ub = np.array(b).reshape(-1, 3)
+    span = ub[1] - ub[0]
+    frac = np.clip((user.target - ub[0]) @ span / (span @ span), 0.0, 1.0)
+    return pa[0] + frac[:, None] * (pa[1] - pa[0])
+
+
+def make_cases(folder):
+    """[(person, take, avatar target track)], partner = next take with other targets."""
+    cases = []
+    for person_dir in sorted(glob.glob(os.path.join(folder, '*'))):
+        takes = [read_take(f) for f in sorted(glob.glob(os.path.join(person_dir, '*.csv')))]
+        by_cat = {}
+        for t in takes:
+            by_cat.setdefault(t.category, []).append(t)
+        for cat in sorted(by_cat):
+            group = by_cat[cat]
+            for i, t in enumerate(group):
+                for k in range(1, len(group)):
+                    partner = group[(i + k) % len(group)]
+                    if partner.extra['targets'] != t.extra['targets']:
+                        break
+                cases.append((t.person, t, avatar_target_track(t, partner)))
+    return cases
+
+
+def to_world(root, pos, rot=None):
+    r = yaw_matrix(np.radians(root[3]))
+    p = np.asarray(root[:3]) + pos @ r.T
+    return p if rot is None else (p, matrix_to_quat(r @ rot))
+
+
+def write_session(path, take, avatar_target):
+    head, qh = to_world(USER_ROOT, take.head_pos, quat_to_matrix(take.head_quat))
+    hand, qw = to_world(USER_ROOT, take.hand_pos, quat_to_matrix(take.hand_quat))
+    tip = to_world(USER_ROOT, take.tip)
+    user_t = to_world(USER_ROOT, take.target)
+    av_t = to_world(AVATAR_ROOT, avatar_target)
+    cols = (['frame', 'time'] + [f'head_{c}' for c in ('px', 'py', 'pz', 'qx', 'qy', 'qz', 'qw')]
+            + [f'hand_{c}' for c in ('px', 'py', 'pz', 'qx', 'qy', 'qz', 'qw')]
+            + ['tip_px', 'tip_py', 'tip_pz', 'user_target_x', 'user_target_y', 'user_target_z',
+               'avatar_target_x', 'avatar_target_y', 'avatar_target_z'])
+    data = np.concatenate([head, qh, hand, qw, tip, user_t, av_t], axis=1)
+    with open(path, 'w') as f:
+        f.write(','.join(cols) + '\n')
+        for i, row in enumerate(data):
+            f.write(f'{i},{i / 30.0:.6f},' + ','.join(f'{v:.7f}' for v in row) + '\n')
+
+
+def cli_outputs(cli, weights, cases, workdir, label):
+    outs = []
+    t0 = time.time()
+    for n, (_, take, av_target) in enumerate(cases):
+        session = os.path.join(workdir, 'session.csv')
+        result = os.path.join(workdir, 'out.csv')
+        write_session(session, take, av_target)
+        cmd = [cli, 'retarget', session, '--weights', weights, '--out', result,
+               '--user-height', f'{take.height_m:.4f}',
+               '--user-root', ','.join(f'{v:g}' for v in USER_ROOT),
+               '--avatar-root', ','.join(f'{v:g}' for v in AVATAR_ROOT),
+               '--mode', 'touching' if take.touching else 'pointing', '--handedness', 'right']
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            raise SystemExit(f'{" ".join(cmd)} failed ({done.returncode}): {done.stderr.strip()}')
+        with open(result) as f:
+            rows = list(csv.DictReader(f))
+        outs.append(np.array([[float(r[f'y{i}']) for i in range(21)] for r in rows]))
+        if n % 25 == 0 or n == len(cases) - 1:
+            print(f'\r  {label}: {n + 1}/{len(cases)} takes ({time.time() - t0:.0f} s)', end='', flush=True)
+    print()
+    return outs
+
+
+def torch_outputs(state_dict_path, kind, cases):
+    model = make_model(kind)
+    model.load_state_dict(torch.load(state_dict_path, map_location='cpu'))
+    return retarget(model, [c[1] for c in cases], [c[2] for c in cases], [c[1].height_m for c in cases])
+
+
+def errors_from_outputs(cases, outputs):
+    """Per case, the (person, touching, HE, VE, PE) at each completion frame."""
+    res = []
+    for (person, take, av_t), y in zip(cases, outputs):
+        for f in completion_frames(take):
+            head, tip = y[f, 6:9], tip_from_output(y[f])
+            res.append(_error_row(person, take.touching, head, tip, av_t[f]))
+    return res
+
+
+def _error_row(person, touching, head, tip, target):
+    if touching:
+        return (person, True, np.nan, np.nan, float(touching_error_cm(tip, target)))
+    he, ve = pointing_errors(head, tip, target)
+    return (person, False, float(he), float(ve), np.nan)
+
+
+def baseline_errors(cases, kind):
+    res = []
+    for person, take, av_t in cases:
+        for f in completion_frames(take):
+            if kind == 'copy':
+                head, tip = take.head_pos[f], take.tip[f]
+            else:
+                head, tip = np.zeros(3), aim_straight_tip(take.height_m, av_t[f])
+            res.append(_error_row(person, take.touching, head, tip, av_t[f]))
+    return res
+
+
+def summarize(rows, people):
+    out = {}
+    for p in people:
+        sel = [r for r in rows if r[0] == p]
+        he = [r[2] for r in sel if not r[1]]
+        ve = [r[3] for r in sel if not r[1]]
+        pe = [r[4] for r in sel if r[1]]
+        out[p] = (np.mean(he), np.mean(ve), np.mean(pe), len(he), len(pe))
+    return out
+
+
+def markdown(table, people, notes):
+    head = '| Person | Method | HE [deg] | VE [deg] | PE [cm] |\n|---|---|---:|---:|---:|\n'
+    lines = []
+    for p in people:
+        for name, summary in table:
+            he, ve, pe, _, _ = summary[p]
+            lines.append(f'| {p} | {name} | {he:.2f} | {ve:.2f} | {pe:.2f} |')
+    return head + '\n'.join(lines) + '\n\n' + notes
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--takes', default=os.path.join(REPO, 'out', 'takes', 'test'))
+    p.add_argument('--cli', default=os.path.join(REPO, 'build-train', 'cli', 'deixis'))
+    p.add_argument('--weights', default=os.path.join(REPO, 'weights', 'deixis-default.bin'),
+                   help='shipped model, run through the C++ path')
+    p.add_argument('--moe-pt', help='state dict of the shipped model, for the PyTorch cross-check')
+    p.add_argument('--mlp', help='state dict of the MLP baseline (PyTorch)')
+    p.add_argument('--official', default='/work/shared/official/ismar2023-right.pt')
+    p.add_argument('--out', default=os.path.join(REPO, 'weights', 'EVALUATION.md'))
+    a = p.parse_args(argv)
+    torch.set_num_threads(1)
+    t0 = time.time()
+    cases = make_cases(a.takes)
+    people = sorted({c[0] for c in cases})
+    n_cs = sum(len(completion_frames(c[1])) for c in cases)
+    print(f'{len(cases)} test takes, {n_cs} completion states, people: {", ".join(people)}', flush=True)
+    table, notes = [], []
+    use_cli = os.path.exists(a.cli)
+    if not use_cli:
+        notes.append(f'- `{a.cli}` not found: network rows ran in PyTorch (rollout.py), not the C++ path.')
+    with tempfile.TemporaryDirectory() as work:
+        if use_cli:
+            table.append(('deixis default (C++)', summarize(errors_from_outputs(
+                cases, cli_outputs(a.cli, a.weights, cases, work, 'shipped')), people)))
+        elif a.moe_pt:
+            table.append(('deixis default (PyTorch)', summarize(errors_from_outputs(
+                cases, torch_outputs(a.moe_pt, 'moe', cases)), people)))
+        if a.moe_pt and use_cli:
+            table.append(('deixis default (PyTorch rollout, cross-check)', summarize(
+                errors_from_outputs(cases, torch_outputs(a.moe_pt, 'moe', cases)), people)))
+        if os.path.exists(a.official):
+            if use_cli:
+                converted = os.path.join(work, 'official.bin')
+                subprocess.run([sys.executable, os.path.join(REPO, 'weights', 'export.py'), a.official,
+                                '--bin', converted], check=True, capture_output=True)
+                outs = cli_outputs(a.cli, converted, cases, work, 'official')
+                table.append(('official ISMAR 2023 right (C++)', summarize(
+                    errors_from_outputs(cases, outs), people)))
+            else:
+                table.append(('official ISMAR 2023 right (PyTorch)', summarize(errors_from_outputs(
+                    cases, torch_outputs(a.official, 'moe', cases)), people)))
+        else:
+            notes.append(f'- {a.official} absent: no official-checkpoint row.')
+        if a.mlp:
+            table.append(('MLP baseline (PyTorch)', summarize(errors_from_outputs(
+                cases, torch_outputs(a.mlp, 'mlp', cases)), people)))
+    table.append(("copy the user's motion", summarize(baseline_errors(cases, 'copy'), people)))
+    table.append(('aim the straight arm at the target', summarize(baseline_errors(cases, 'aim'), people)))
+    counts = summarize(baseline_errors(cases, 'copy'), people)
+    intro = (
+        '# Evaluation\n\n'
+        f'Written by `weights/training/evaluate.py` on {datetime.date.today().isoformat()} '
+        f'({time.time() - t0:.0f} s). Test people: generated takes (`generator.py`) of '
+        f'{", ".join(people)} with styles never used in training; every take drives an avatar '
+        'of the same height whose target comes from another take of the same person and '
+        'category. Errors at the completion states (first Hold frame), from the network output '
+        'in the avatar\'s root frame: HE/VE = angle between eye-fingertip ray and head-target '
+        'vector on the horizontal / sagittal projection (pointing), PE = fingertip-target '
+        'distance (touching).\n\n'
+        + ''.join(f'- {p}: {counts[p][3]} pointing and {counts[p][4]} touching completion states\n'
+                  for p in people) + '\n')
+    text = intro + markdown(table, people, '\n'.join(notes) + '\n')
+    tmp = a.out + '.tmp'
+    with open(tmp, 'w') as f:
+        f.write(text)
+    os.replace(tmp, a.out)
+    print(text)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""Motion pairing (section 3.2), scale augmentation (3.3) and training clips.
+
+Two takes of the same category are time-warped state by state so that their
+states line up: each state lasts as long as the longer of the two, and each
+take's time is mapped onto the common timeline by a monotone piecewise cubic
+(Fritsch-Butland, scipy's PchipInterpolator) through the state boundaries.
+"""
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from features import input_rows, matrix_to_6d, output_vectors, quat_to_matrix, scale_feature
+from takes import STATES, Take, state_segments
+
+CLIP_LENGTH = 30
+CLIP_OVERLAP = 10
+WINDOW = 20
+TOUCH_SCALES = (0.9, 1.0, 1.1)
+
+
+class PairingError(ValueError):
+    pass
+
+
+def common_timeline(seg_a, seg_b):
+    """State lengths of the paired timeline: the longer of each pair of states."""
+    if [s for s, _, _ in seg_a] != [s for s, _, _ in seg_b]:
+        names = lambda segs: '-'.join(STATES[s] for s, _, _ in segs)
+        raise PairingError(f'state sequences differ: {names(seg_a)} vs {names(seg_b)}')
+    return [max(ea - sa, eb - sb) for (_, sa, ea), (_, sb, eb) in zip(seg_a, seg_b)]
+
+
+def warp_function(segments, lengths):
+    """Source frame time as a monotone cubic of the common frame index.
+
+    Knots: the start of each common state maps to the start of the source
+    state; the last common frame maps to the last source frame.
+    """
+    out_knots = np.concatenate([[0], np.cumsum(lengths)[:-1], [sum(lengths) - 1]]).astype(float)
+    src_knots = np.array([s for _, s, _ in segments] + [segments[-1][2] - 1], dtype=float)
+    if len(out_knots) > 2 and out_knots[-1] == out_knots[-2]:
+        out_knots, src_knots = out_knots[:-1], src_knots[:-1]
+    return PchipInterpolator(out_knots, src_knots)
+
+
+def _lerp(a, idx):
+    i0 = np.clip(np.floor(idx).astype(int), 0, len(a) - 1)
+    i1 = np.minimum(i0 + 1, len(a) - 1)
+    w = (idx - i0)[:, None]
+    return a[i0] * (1 - w) + a[i1] * w
+
+
+def _nlerp_quat(q, idx):
+    i0 = np.clip(np.floor(idx).astype(int), 0, len(q) - 1)
+    i1 = np.minimum(i0 + 1, len(q) - 1)
+    w = (idx - i0)[:, None]
+    q1 = q[i1] * np.sign(np.sum(q[i0] * q[i1], axis=1, keepdims=True) + 1e-12)
+    out = q[i0] * (1 - w) + q1 * w
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def resample(take, src_times, state):
+    return Take(person=take.person, height_m=take.height_m, category=take.category,
+                state=state, head_pos=_lerp(take.head_pos, src_times),
+                head_quat=_nlerp_quat(take.head_quat, src_times),
+                hand_pos=_lerp(take.hand_pos, src_times),
+                hand_quat=_nlerp_quat(take.hand_quat, src_times),
+                tip=_lerp(take.tip, src_times), target=_lerp(take.target, src_times),
+                extra=dict(take.extra))
+
+
+def pair_takes(a, b):
+    """Both takes warped onto one timeline whose states line up frame by frame."""
+    if a.category != b.category:
+        raise PairingError(f'categories differ: {a.category} vs {b.category}')
+    seg_a, seg_b = state_segments(a.state), state_segments(b.state)
+    lengths = common_timeline(seg_a, seg_b)
+    state = np.concatenate([np.full(n, s) for (s, _, _), n in zip(seg_a, lengths)])
+    frames = np.arange(sum(lengths), dtype=float)
+    out = []
+    for take, segs in ((a, seg_a), (b, seg_b)):
+        src = np.clip(warp_function(segs, lengths)(frames), 0.0, take.n_frames - 1)
+        out.append(resample(take, src, state))
+    return out[0], out[1]
+
+
+def scaled(take, s):
+    """Section 3.3: hand, fingertip and target scaled about the head joint."""
+    if s == 1.0:
+        return take
+    h = take.head_pos
+    return Take(person=take.person, height_m=take.height_m * s, category=take.category,
+                state=take.state, head_pos=h, head_quat=take.head_quat,
+                hand_pos=h + s * (take.hand_pos - h), hand_quat=take.hand_quat,
+                tip=h + s * (take.tip - h), target=h + s * (take.target - h), extra=take.extra)
+
+
+def take_rows(take):
+    """Network input rows [n, 16] of a take (scale handled per pointing/touching)."""
+    head_rot = quat_to_matrix(take.head_quat)
+    return input_rows(take.head_pos, head_rot[:, :, 2], take.tip, take.target,
+                      scale_feature(take.height_m, take.touching))
+
+
+def take_outputs(take):
+    """Ground-truth outputs [n, 21]; pointing outputs are for scale 1 (divided back)."""
+    y = output_vectors(quat_to_matrix(take.head_quat), take.head_pos,
+                       quat_to_matrix(take.hand_quat), take.hand_pos, take.tip)
+    if not take.touching:
+        s = take.height_m / 1.70
+        y[:, 6:9] /= s
+        y[:, 15:21] /= s
+    return y
+
+
+def clip_starts(n_frames):
+    step = CLIP_LENGTH - CLIP_OVERLAP
+    return list(range(0, n_frames - CLIP_LENGTH + 1, step))
+
+
+def pair_clips(user, avatar):
+    """Clips of (user rows, avatar rows, avatar outputs), each [k, 30, *]."""
+    u, a = pair_takes(user, avatar)
+    ru, ra, ya = take_rows(u), take_rows(a), take_outputs(a)
+    starts = clip_starts(len(ru))
+    if not starts:
+        return np.zeros((0, CLIP_LENGTH, 16)), np.zeros((0, CLIP_LENGTH, 16)), np.zeros((0, CLIP_LENGTH, 21))
+    idx = np.array(starts)[:, None] + np.arange(CLIP_LENGTH)
+    return ru[idx], ra[idx], ya[idx]
+
+
+def sample_pairs(takes, rng, n_pairs):
+    """Random ordered pairs of takes of the same category with different targets."""
+    by_cat = {}
+    for i, t in enumerate(takes):
+        by_cat.setdefault(t.category, []).append(i)
+    cats = sorted(by_cat)
+    pairs = []
+    while len(pairs) < n_pairs:
+        members = by_cat[cats[rng.integers(len(cats))]]
+        i, j = rng.choice(members, size=2, replace=False)
+        if takes[i].extra.get('targets') == takes[j].extra.get('targets'):
+            continue
+        pairs.append((int(i), int(j)))
+    return pairs
+
+
+def build_clips(takes, pairs, rng):
+    """Clips for the given pairs; touching takes get a random scale in {0.9, 1, 1.1} each."""
+    us, as_, ys = [], [], []
+    for i, j in pairs:
+        a, b = takes[i], takes[j]
+        if a.touching:
+            a = scaled(a, TOUCH_SCALES[rng.integers(3)])
+            b = scaled(b, TOUCH_SCALES[rng.integers(3)])
+        u, av, y = pair_clips(a, b)
+        us.append(u), as_.append(av), ys.append(y)
+    return (np.concatenate(us).astype(np.float32), np.concatenate(as_).astype(np.float32),
+            np.concatenate(ys).astype(np.float32))

@@ -1,0 +1,128 @@
+import unittest
+
+import numpy as np
+
+from tests import helpers  # noqa: F401
+import generator as g
+from body import Body
+from features import normalize, quat_to_matrix
+from takes import STATES, completion_frames, state_segments
+
+HOLD = STATES.index('Hold')
+
+
+def distance_to_ray(point, origin, through):
+    d = normalize(through - origin)
+    v = point - origin
+    return np.linalg.norm(v - np.sum(v * d, axis=-1, keepdims=True) * d, axis=-1)
+
+
+class CompletionStates(unittest.TestCase):
+    """The CS definitions of section 3.1, to 1 mm, on every Hold frame (before noise)."""
+
+    def cases(self):
+        rng = np.random.default_rng(3)
+        styles = [('train', 1.70, g.TRAINING_STYLE)] + [(n, h, s) for n, h, s in g.test_people(1)]
+        for _, height, style in styles:
+            for category in g.CATEGORY_IDS:
+                touching = category.startswith('touch')
+                grid = g.two_target_grid(touching) if category.endswith('two') else g.single_targets(touching)
+                for k in range(4):
+                    n = 2 if category.endswith('two') else 1
+                    picks = rng.choice(len(grid), size=n, replace=False)
+                    targets = [grid[i] for i in picks]
+                    yield height, style, category, targets, g.generate_take(
+                        Body(height), style, category, targets, np.random.default_rng(k), noise=False)
+
+    def test_completion_states_to_1mm(self):
+        checked = 0
+        for height, style, category, targets, take in self.cases():
+            hold = take.state == HOLD
+            if category.startswith('touch'):
+                err = np.linalg.norm(take.tip - take.target, axis=1)
+            else:
+                err = distance_to_ray(take.tip, take.head_pos, take.target)
+                # At a comfortable reach: in front of the eyes, within the arm's length.
+                reach = np.linalg.norm(take.tip[hold] - Body(height).right_shoulder, axis=1)
+                self.assertTrue(np.all(reach < Body(height).arm_length))
+                self.assertTrue(np.all(np.sum((take.tip - take.head_pos) * (take.target - take.head_pos), 1)[hold] > 0))
+            self.assertLess(err[hold].max(), 1e-3, f'{category} {height}')
+            # The target the Hold frames see is one of the grid targets.
+            for s, a, e in state_segments(take.state):
+                if s == HOLD:
+                    self.assertTrue(min(np.abs(take.target[a:e] - t).max() for t in targets) < 1e-9)
+            checked += hold.sum()
+        self.assertGreater(checked, 1000)
+
+    def test_noise_is_about_a_millimetre(self):
+        body = Body(1.70)
+        tgt = [g.cylinder_point(17.5, 0.0, 1.5)]
+        clean = g.generate_take(body, g.TRAINING_STYLE, 'point_one', tgt, np.random.default_rng(1), noise=False)
+        noisy = g.generate_take(body, g.TRAINING_STYLE, 'point_one', tgt, np.random.default_rng(1), noise=True)
+        dev = np.linalg.norm(noisy.tip - clean.tip, axis=1)
+        self.assertGreater(dev.mean(), 0.2e-3)
+        self.assertLess(dev.mean(), 2e-3)
+
+
+class MotionFacts(unittest.TestCase):
+    def take(self, category='point_one', targets=None, seed=0, height=1.70, style=g.TRAINING_STYLE):
+        targets = targets or [g.cylinder_point(52.5, 0.5, 1.5)]
+        return g.generate_take(Body(height), style, category, targets, np.random.default_rng(seed), noise=False)
+
+    def test_head_leads_hand_and_turns_part_way(self):
+        for seed in range(5):
+            t = self.take(seed=seed)
+            segs = {STATES[s]: (a, e) for s, a, e in state_segments(t.state)[:4]}
+            lead_frames = segs['Begin'][0] - segs['Gaze'][0]
+            self.assertGreaterEqual(lead_frames, 3 - 1)        # 100 ms at 30 fps, frame rounding
+            self.assertLessEqual(lead_frames, 9 + 1)
+            f = quat_to_matrix(t.head_quat)[:, :, 2]
+            yaw = np.degrees(np.arctan2(f[:, 0], f[:, 2]))
+            cs = completion_frames(t)[0]
+            self.assertGreater(yaw[cs], 0.3 * 52.5)
+            self.assertLess(yaw[cs], 0.95 * 52.5)
+            # The hand is still at rest when the head starts turning.
+            a = segs['Gaze'][0]
+            self.assertLess(np.linalg.norm(t.tip[a] - t.tip[0]), 1e-6)
+            self.assertGreater(abs(yaw[segs['Begin'][0]]), 0.1)
+
+    def test_target_moves_linearly_in_transition(self):
+        a, b = g.cylinder_point(-70, 0.0, 1.5), g.cylinder_point(35, 0.5, 1.5)
+        t = self.take('point_two', [a, b])
+        trans = t.state == STATES.index('Transition')
+        frac = (t.target[trans] - a) @ (b - a) / ((b - a) @ (b - a))
+        steps = np.diff(frac)
+        inner = steps[(frac[1:] < 1 - 1e-9) & (frac[:-1] > 1e-9)]
+        self.assertTrue(np.all(steps >= -1e-12))
+        self.assertLess(inner.max() - inner.min(), 1e-9)      # constant speed
+        off = np.linalg.norm((t.target[trans] - a) - np.outer(frac, b - a), axis=1)
+        self.assertLess(off.max(), 1e-9)                      # on the segment
+
+    def test_curved_path_and_correction(self):
+        t = self.take()
+        segs = {STATES[s]: (a, e) for s, a, e in state_segments(t.state)[:4]}
+        a, e = segs['Begin'][0], segs['Hold'][0]
+        p0, p1 = t.tip[a], t.tip[e]
+        dev = distance_to_ray(t.tip[a:e], p0, p1)
+        self.assertGreater(dev.max(), 0.01)                   # not a straight line
+        speed = np.linalg.norm(np.diff(t.tip[a:e + 1], axis=0), axis=1) * 30
+        peaks = np.sum((speed[1:-1] > speed[:-2]) & (speed[1:-1] >= speed[2:]))
+        self.assertGreaterEqual(peaks, 1)
+
+    def test_proportions_scale_with_height(self):
+        short, tall = Body(1.61), Body(1.79)
+        self.assertAlmostEqual(tall.arm_length / short.arm_length, 1.79 / 1.61)
+        np.testing.assert_allclose(tall.right_shoulder / short.right_shoulder, 1.79 / 1.61)
+
+    def test_test_styles_differ_from_training(self):
+        for _, _, s in g.test_people(1):
+            self.assertNotEqual(s, g.TRAINING_STYLE)
+        self.assertEqual(len({s for _, _, s in g.test_people(1)}), 3)
+
+    def test_hand_roll_varies_between_people(self):
+        rolls = {round(s.roll_deg, 3) for _, _, s in g.test_people(1)} | {g.TRAINING_STYLE.roll_deg}
+        self.assertEqual(len(rolls), 4)
+
+
+if __name__ == '__main__':
+    unittest.main()

@@ -1,0 +1,212 @@
+"""Trains the retargeting network with the paper's recipe under a time budget.
+
+Section 4.3: curriculum from single-target to two-target clips (two-target
+pairs resampled every epoch), L1 reconstruction over the 10 output frames of
+each 30-frame clip with teacher-forced avatar windows (the 10 windows go
+through the network as one batch), LSGAN with a short (kernel 2) and a long
+(kernel 10) discriminator at weight 0.5, SGD momentum 0.8, batch 32,
+learning rate lr0 * 0.999^epoch.
+
+Deterministic for a seed: the data of epoch e depends only on (seed, e), torch
+runs with a fixed thread count, and checkpoints carry every state, so a
+resumed run gives the same model as an uninterrupted one.
+"""
+import argparse
+import glob
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+
+from discriminators import TemporalDiscriminator, lsgan_discriminator_loss, lsgan_generator_loss
+from model import count_parameters, make_model
+from pairing import WINDOW, build_clips, sample_pairs
+from takes import read_take
+
+OUTPUT_FRAMES = 10
+ADV_WEIGHT = 0.5
+LR_DECAY = 0.999
+
+
+def load_takes(folder):
+    files = sorted(glob.glob(os.path.join(folder, '**', '*.csv'), recursive=True))
+    if not files:
+        raise SystemExit(f'no takes (*.csv) under {folder}; run generator.py first')
+    return [read_take(f) for f in files]
+
+
+def windows(user, avatar):
+    """Clips [B, 30, 16] -> the 10 teacher-forced window pairs [B*10, 20, 16].
+
+    Output frame t = 20..29: user rows t-19..t, avatar rows t-20..t-1.
+    """
+    u = user.unfold(1, WINDOW, 1)[:, 1:1 + OUTPUT_FRAMES]      # [B, 10, 16, 20]
+    a = avatar.unfold(1, WINDOW, 1)[:, 0:OUTPUT_FRAMES]
+    flat = lambda w: w.permute(0, 1, 3, 2).reshape(-1, WINDOW, w.shape[2])
+    return flat(u), flat(a)
+
+
+def reconstruction_loss(y_hat, y):
+    """Eq. 5: L1 norm over the 21 numbers, averaged over the 10 frames and the batch."""
+    return (y_hat - y).abs().sum(-1).mean()
+
+
+class Trainer:
+    def __init__(self, args):
+        self.args = args
+        torch.manual_seed(args.seed)
+        self.model = make_model(args.model)
+        self.d_short = TemporalDiscriminator(kernel=2)
+        self.d_long = TemporalDiscriminator(kernel=10)
+        opt = lambda params: torch.optim.SGD(params, lr=args.lr, momentum=0.8)
+        self.opt_g = opt(self.model.parameters())
+        self.opt_d = opt(list(self.d_short.parameters()) + list(self.d_long.parameters()))
+        self.epoch = 0
+        self.elapsed = 0.0
+        self.history = []
+
+    def state(self):
+        return {'model': self.model.state_dict(), 'd_short': self.d_short.state_dict(),
+                'd_long': self.d_long.state_dict(), 'opt_g': self.opt_g.state_dict(),
+                'opt_d': self.opt_d.state_dict(), 'epoch': self.epoch,
+                'elapsed': self.elapsed, 'history': self.history, 'args': vars(self.args)}
+
+    def load(self, st):
+        self.model.load_state_dict(st['model'])
+        self.d_short.load_state_dict(st['d_short'])
+        self.d_long.load_state_dict(st['d_long'])
+        self.opt_g.load_state_dict(st['opt_g'])
+        self.opt_d.load_state_dict(st['opt_d'])
+        self.epoch, self.elapsed, self.history = st['epoch'], st['elapsed'], st['history']
+
+    def set_lr(self):
+        lr = self.args.lr * LR_DECAY ** self.epoch
+        for opt in (self.opt_g, self.opt_d):
+            for g in opt.param_groups:
+                g['lr'] = lr
+        return lr
+
+    def step(self, user, avatar, y):
+        uw, aw = windows(user, avatar)
+        y_hat = self.model(uw, aw).reshape(y.shape[0], OUTPUT_FRAMES, -1)
+        y_out = y[:, WINDOW:WINDOW + OUTPUT_FRAMES]
+        rec = reconstruction_loss(y_hat, y_out)
+        past = y[:, WINDOW - OUTPUT_FRAMES:WINDOW]
+        real = y[:, WINDOW - OUTPUT_FRAMES:]
+        fake = torch.cat([past, y_hat], dim=1)
+        gen = lsgan_generator_loss(self.d_short, fake) + lsgan_generator_loss(self.d_long, fake)
+        self.opt_g.zero_grad(set_to_none=True)
+        (rec + ADV_WEIGHT * gen).backward()
+        self.opt_g.step()
+        fake = fake.detach()
+        dis = ADV_WEIGHT * (lsgan_discriminator_loss(self.d_short, real, fake)
+                            + lsgan_discriminator_loss(self.d_long, real, fake))
+        self.opt_d.zero_grad(set_to_none=True)
+        dis.backward()
+        self.opt_d.step()
+        return rec.item(), gen.item(), dis.item()
+
+
+def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch):
+    rng = np.random.default_rng([args.seed, epoch])
+    if epoch < args.epochs_easy:
+        u, a, y = easy_clips
+    else:
+        hu, ha, hy = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng)
+        # Single-target clips stay in the mix so the easy task is not forgotten.
+        keep = rng.permutation(len(easy_clips[0]))[:len(hu) // 2]
+        u = np.concatenate([hu, easy_clips[0][keep]])
+        a = np.concatenate([ha, easy_clips[1][keep]])
+        y = np.concatenate([hy, easy_clips[2][keep]])
+    order = rng.permutation(len(u))
+    return torch.from_numpy(u[order]), torch.from_numpy(a[order]), torch.from_numpy(y[order])
+
+
+def save_atomic(obj, path):
+    tmp = path + '.tmp'
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--takes', required=True, help='folder of the training person\'s takes')
+    p.add_argument('--out', required=True, help='folder for checkpoint.pt, model.pt, training.json')
+    p.add_argument('--model', choices=['moe', 'mlp'], default='moe')
+    p.add_argument('--seed', type=int, default=1)
+    p.add_argument('--epochs-easy', type=int, default=10)
+    p.add_argument('--epochs-hard', type=int, default=200)
+    p.add_argument('--easy-pairs', type=int, default=600, help='single-target pairs (fixed set)')
+    p.add_argument('--hard-pairs', type=int, default=60, help='two-target pairs drawn per epoch')
+    p.add_argument('--batch', type=int, default=32)
+    p.add_argument('--lr', type=float, default=1e-3)
+    p.add_argument('--budget-min', type=float, default=60.0, help='stop after this many minutes')
+    p.add_argument('--threads', type=int, default=1)
+    p.add_argument('--resume', action='store_true', help='continue from OUT/checkpoint.pt')
+    args = p.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    os.makedirs(args.out, exist_ok=True)
+    ckpt_path = os.path.join(args.out, 'checkpoint.pt')
+
+    t_load = time.time()
+    takes = load_takes(args.takes)
+    easy_takes = [t for t in takes if not t.two_targets]
+    hard_takes = [t for t in takes if t.two_targets]
+    rng0 = np.random.default_rng([args.seed, 424242])
+    easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0)
+    print(f'{len(takes)} takes, {len(easy_clips[0])} single-target clips '
+          f'({time.time() - t_load:.1f} s)', flush=True)
+
+    tr = Trainer(args)
+    if args.resume and os.path.exists(ckpt_path):
+        tr.load(torch.load(ckpt_path))
+        print(f'resumed at epoch {tr.epoch} ({tr.elapsed / 60:.1f} min used)', flush=True)
+    print(f'{args.model}: {count_parameters(tr.model)} parameters', flush=True)
+    total_epochs = args.epochs_easy + args.epochs_hard
+    budget = args.budget_min * 60.0
+    stopped_by_budget = False
+    while tr.epoch < total_epochs:
+        if tr.elapsed >= budget:
+            stopped_by_budget = True
+            break
+        t0 = time.time()
+        lr = tr.set_lr()
+        u, a, y = epoch_data(args, easy_takes, hard_takes, easy_clips, tr.epoch)
+        tr.model.train()
+        sums = np.zeros(3)
+        n = 0
+        for b in range(0, len(u) - args.batch + 1, args.batch):
+            sums += tr.step(u[b:b + args.batch], a[b:b + args.batch], y[b:b + args.batch])
+            n += 1
+        tr.elapsed += time.time() - t0
+        rec, gen, dis = sums / max(n, 1)
+        phase = 'easy' if tr.epoch < args.epochs_easy else 'hard'
+        tr.history.append({'epoch': tr.epoch, 'phase': phase, 'lr': lr, 'batches': n,
+                           'rec': rec, 'gen': gen, 'dis': dis, 'elapsed_s': tr.elapsed})
+        tr.epoch += 1
+        per_epoch = tr.elapsed / max(len(tr.history), 1)
+        left = min(budget - tr.elapsed, per_epoch * (total_epochs - tr.epoch))
+        print(f'epoch {tr.epoch}/{total_epochs} [{phase}] rec {rec:.4f} gen {gen:.4f} '
+              f'dis {dis:.4f} lr {lr:.2e} | {tr.elapsed / 60:.1f} min, ~{max(left, 0) / 60:.1f} min left',
+              flush=True)
+        save_atomic(tr.state(), ckpt_path)
+
+    save_atomic(tr.model.state_dict(), os.path.join(args.out, 'model.pt'))
+    last = tr.history[-1] if tr.history else {}
+    summary = {'model': args.model, 'parameters': count_parameters(tr.model),
+               'args': vars(args), 'epochs_done': tr.epoch, 'stopped_by_budget': stopped_by_budget,
+               'train_seconds': round(tr.elapsed, 1),
+               'final_losses': {k: last.get(k) for k in ('rec', 'gen', 'dis')},
+               'torch': torch.__version__, 'takes': len(takes)}
+    tmp = os.path.join(args.out, 'training.json.tmp')
+    with open(tmp, 'w') as f:
+        json.dump(summary, f, indent=2)
+    os.replace(tmp, os.path.join(args.out, 'training.json'))
+    print(json.dumps(summary['final_losses']), f'{tr.elapsed / 60:.1f} min', flush=True)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
