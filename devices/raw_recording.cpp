@@ -1,0 +1,166 @@
+#include "raw_recording.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include "gzip_file.hpp"
+
+namespace deixis::devices {
+
+namespace {
+constexpr char kMagic[8] = {'D', 'X', 'H', 'I', 'D', 'R', 'E', 'C'};
+constexpr std::uint32_t kVersion = 1;
+}  // namespace
+
+std::string parse_raw_recording(ByteView f, RawRecordingHeader& h, const std::function<void(const RawRecord&)>& sink) {
+  if (f.size < 18) return "file is " + std::to_string(f.size) + " bytes, shorter than a recording header (18)";
+  if (std::memcmp(f.data, kMagic, 8) != 0) return "not a raw HID recording (no DXHIDREC magic)";
+  const std::uint32_t version = le32(f, 8);
+  if (version != kVersion) return "unsupported recording version " + std::to_string(version);
+  h.vendor_id = le16(f, 12);
+  h.product_id = le16(f, 14);
+  const std::size_t n = le16(f, 16);
+  if (n > 255) return "serial length " + std::to_string(n) + " at byte 16 exceeds 255";
+  if (18 + n > f.size) return "header truncated: serial of " + std::to_string(n) + " bytes at byte 18";
+  h.serial.assign(reinterpret_cast<const char*>(f.data + 18), n);
+  std::size_t o = 18 + n;
+  std::uint64_t last_time = 0;
+  std::size_t index = 0;
+  while (o < f.size) {
+    ++index;
+    if (o + 10 > f.size) return "record " + std::to_string(index) + ": truncated header at byte " + std::to_string(o);
+    RawRecord r;
+    r.time_ns = le64(f, o);
+    const std::uint8_t kind = f[o + 8];
+    const std::size_t len = f[o + 9];
+    if (kind > 2) return "record " + std::to_string(index) + ": unknown kind " + std::to_string(kind) + " at byte " +
+                         std::to_string(o + 8);
+    if (len == 0 || len > 64)
+      return "record " + std::to_string(index) + ": length " + std::to_string(len) + " at byte " +
+             std::to_string(o + 9) + " is not 1..64";
+    if (r.time_ns < last_time)
+      return "record " + std::to_string(index) + ": time goes backwards at byte " + std::to_string(o);
+    if (o + 10 + len > f.size)
+      return "record " + std::to_string(index) + ": truncated payload at byte " + std::to_string(o + 10);
+    r.kind = static_cast<RecordKind>(kind);
+    r.bytes = f.sub(o + 10, len);
+    last_time = r.time_ns;
+    o += 10 + len;
+    sink(r);
+  }
+  return {};
+}
+
+RawRecordingWriter::~RawRecordingWriter() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove(tmp_path_.c_str());
+  }
+}
+
+std::string RawRecordingWriter::open(const std::string& path, const RawRecordingHeader& h) {
+  if (file_) return "recording already open";
+  if (h.serial.size() > 255) return "serial longer than 255 bytes";
+  path_ = path;
+  tmp_path_ = path + ".tmp";
+  file_ = std::fopen(tmp_path_.c_str(), "wb");
+  if (!file_) return "cannot create '" + tmp_path_ + "': " + std::strerror(errno);
+  std::uint8_t head[18];
+  std::memcpy(head, kMagic, 8);
+  const std::uint32_t v = kVersion;
+  for (int i = 0; i < 4; ++i) head[8 + i] = static_cast<std::uint8_t>(v >> (8 * i));
+  head[12] = static_cast<std::uint8_t>(h.vendor_id);
+  head[13] = static_cast<std::uint8_t>(h.vendor_id >> 8);
+  head[14] = static_cast<std::uint8_t>(h.product_id);
+  head[15] = static_cast<std::uint8_t>(h.product_id >> 8);
+  head[16] = static_cast<std::uint8_t>(h.serial.size());
+  head[17] = 0;
+  failed_ = std::fwrite(head, 1, sizeof(head), file_) != sizeof(head) ||
+            std::fwrite(h.serial.data(), 1, h.serial.size(), file_) != h.serial.size();
+  return failed_ ? "write error on '" + tmp_path_ + "'" : std::string{};
+}
+
+bool RawRecordingWriter::write(RecordKind kind, std::uint64_t time_ns, ByteView b) {
+  if (!file_ || failed_ || b.size == 0 || b.size > 64) return false;
+  std::uint8_t head[10];
+  for (int i = 0; i < 8; ++i) head[i] = static_cast<std::uint8_t>(time_ns >> (8 * i));
+  head[8] = static_cast<std::uint8_t>(kind);
+  head[9] = static_cast<std::uint8_t>(b.size);
+  if (std::fwrite(head, 1, sizeof(head), file_) != sizeof(head) || std::fwrite(b.data, 1, b.size, file_) != b.size) {
+    failed_ = true;
+    return false;
+  }
+  ++records_;
+  return true;
+}
+
+std::string RawRecordingWriter::close() {
+  if (!file_) return "recording not open";
+  const bool flush_failed = std::fflush(file_) != 0;
+  const bool close_failed = std::fclose(file_) != 0;
+  file_ = nullptr;
+  if (failed_ || flush_failed || close_failed) {
+    std::remove(tmp_path_.c_str());
+    return "write error on '" + tmp_path_ + "'";
+  }
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp_path_.c_str());
+    return "cannot rename '" + tmp_path_ + "' to '" + path_ + "': " + why;
+  }
+  return {};
+}
+
+std::string RecordingHidDevice::load(const std::string& path) {
+  GunzipResult g = read_maybe_gzip(path);
+  if (!g.error.empty()) return g.error;
+  std::string e = load_bytes(std::move(g.data));
+  return e.empty() ? e : "'" + path + "': " + e;
+}
+
+std::string RecordingHidDevice::load_bytes(std::vector<std::uint8_t> bytes) {
+  RawRecordingHeader h;
+  steps_.clear();
+  answers_.clear();
+  const std::string e = parse_raw_recording(ByteView{bytes.data(), bytes.size()}, h, [&](const RawRecord& r) {
+    HidReport rep;
+    rep.assign(r.bytes);
+    rep.time_ns = r.time_ns;
+    if (r.kind == RecordKind::feature_answer) {
+      answers_[rep.bytes[0]].push_back(rep);
+    } else {
+      steps_.push_back({r.kind, rep});
+      if (r.kind == RecordKind::input) ++inputs_;
+    }
+  });
+  info_.vendor_id = h.vendor_id;
+  info_.product_id = h.product_id;
+  info_.serial = h.serial;
+  return e;
+}
+
+HidStatus RecordingHidDevice::read_input(HidReport& out, int) {
+  while (next_ < steps_.size()) {
+    const Step& s = steps_[next_++];
+    if (s.kind == RecordKind::host_feature) {
+      if (on_host_feature) on_host_feature(s.report.view());
+      continue;
+    }
+    out = s.report;
+    return HidStatus::ok;
+  }
+  return HidStatus::end_of_stream;
+}
+
+HidStatus RecordingHidDevice::get_feature(std::uint8_t id, HidReport& out) {
+  auto it = answers_.find(id);
+  if (it == answers_.end()) return HidStatus::no_answer;
+  std::size_t& next = next_answer_[id];
+  if (next >= it->second.size()) return HidStatus::no_answer;
+  out = it->second[next++];
+  return HidStatus::ok;
+}
+
+HidStatus RecordingHidDevice::send_feature(ByteView) { return HidStatus::ok; }
+
+}  // namespace deixis::devices

@@ -1,0 +1,164 @@
+#include "vive_config.hpp"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+#include <zlib.h>
+
+namespace deixis::devices {
+
+ConfigAssembler::Step ConfigAssembler::add_chunk(ByteView r, ParseError* error) {
+  auto fail = [&](ParseError e) {
+    if (error) *error = e;
+    return Step::failed;
+  };
+  if (done_) return Step::done;
+  if (r.size < 2) return fail(ParseError::truncated);
+  if (r[0] != 0x11) return fail(ParseError::wrong_id);
+  if (r.size > 65) return fail(ParseError::oversized);
+  const std::size_t n = r[1];
+  if (n == 0) {
+    done_ = true;
+    return Step::done;
+  }
+  if (2 + n > r.size) return fail(ParseError::bad_field);
+  if (compressed_.size() + n > kMaxCompressedBytes) return fail(ParseError::oversized);
+  compressed_.insert(compressed_.end(), r.data + 2, r.data + 2 + n);
+  if (error) *error = ParseError::none;
+  return Step::need_more;
+}
+
+std::string inflate_zlib(ByteView in, std::string& out, std::size_t max_out) {
+  out.clear();
+  if (in.size == 0) return "empty configuration stream";
+  z_stream zs{};
+  if (inflateInit(&zs) != Z_OK) return "zlib initialisation failed";
+  zs.next_in = const_cast<Bytef*>(in.data);
+  zs.avail_in = static_cast<uInt>(in.size);
+  char buf[16384];
+  int rc = Z_OK;
+  while (rc == Z_OK) {
+    zs.next_out = reinterpret_cast<Bytef*>(buf);
+    zs.avail_out = sizeof(buf);
+    rc = inflate(&zs, Z_NO_FLUSH);
+    if (rc != Z_OK && rc != Z_STREAM_END) break;
+    out.append(buf, sizeof(buf) - zs.avail_out);
+    if (out.size() > max_out) {
+      inflateEnd(&zs);
+      return "configuration inflates to more than " + std::to_string(max_out) + " bytes";
+    }
+    if (rc == Z_OK && zs.avail_in == 0 && zs.avail_out != 0) {
+      rc = Z_BUF_ERROR;
+      break;
+    }
+  }
+  const std::size_t consumed = in.size - zs.avail_in;
+  inflateEnd(&zs);
+  if (rc != Z_STREAM_END) {
+    return std::string("configuration zlib stream is ") +
+           (rc == Z_BUF_ERROR ? "truncated" : "corrupt") + " (at byte " + std::to_string(consumed) + " of " +
+           std::to_string(in.size) + ")";
+  }
+  return {};
+}
+
+namespace {
+
+using nlohmann::json;
+
+bool read_vec3(const json& j, Eigen::Vector3d& v) {
+  if (!j.is_array() || j.size() != 3) return false;
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) return false;
+    const double x = j[i].get<double>();
+    if (!std::isfinite(x)) return false;
+    v[static_cast<Eigen::Index>(i)] = x;
+  }
+  return true;
+}
+
+bool read_vec3_list(const json& j, std::vector<Eigen::Vector3d>& out) {
+  if (!j.is_array()) return false;
+  out.clear();
+  for (const auto& e : j) {
+    Eigen::Vector3d v;
+    if (!read_vec3(e, v)) return false;
+    out.push_back(v);
+  }
+  return true;
+}
+
+std::string string_or_empty(const json& obj, const char* key) {
+  auto it = obj.find(key);
+  if (it != obj.end() && it->is_string()) return it->get<std::string>();
+  return {};
+}
+
+}  // namespace
+
+std::optional<ViveConfig> parse_config_json(const std::string& text, std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return std::optional<ViveConfig>{};
+  };
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) return fail("configuration is not valid JSON");
+  if (!j.is_object()) return fail("configuration JSON is not an object");
+
+  ViveConfig c;
+  c.model_number = string_or_empty(j, "model_number");
+  if (c.model_number.empty()) c.model_number = string_or_empty(j, "model_name");
+  c.serial = string_or_empty(j, "device_serial_number");
+  c.device_class = string_or_empty(j, "device_class");
+  if (auto it = j.find("device_vid"); it != j.end() && it->is_number_integer()) c.device_vid = it->get<int>();
+  if (auto it = j.find("device_pid"); it != j.end() && it->is_number_integer()) c.device_pid = it->get<int>();
+
+  auto lc = j.find("lighthouse_config");
+  if (lc != j.end()) {
+    if (!lc->is_object()) return fail("lighthouse_config is not an object");
+    if (auto p = lc->find("modelPoints"); p != lc->end() && !read_vec3_list(*p, c.sensor_positions))
+      return fail("lighthouse_config.modelPoints is not a list of 3-vectors");
+    if (auto n = lc->find("modelNormals"); n != lc->end() && !read_vec3_list(*n, c.sensor_normals))
+      return fail("lighthouse_config.modelNormals is not a list of 3-vectors");
+    if (auto m = lc->find("channelMap"); m != lc->end()) {
+      if (!m->is_array()) return fail("lighthouse_config.channelMap is not a list");
+      for (const auto& e : *m) {
+        if (!e.is_number_integer()) return fail("lighthouse_config.channelMap holds a non-integer");
+        c.channel_map.push_back(e.get<int>());
+      }
+    }
+    if (!c.sensor_normals.empty() && c.sensor_normals.size() != c.sensor_positions.size())
+      return fail("lighthouse_config has " + std::to_string(c.sensor_positions.size()) + " points but " +
+                  std::to_string(c.sensor_normals.size()) + " normals");
+  }
+
+  // Newer devices keep the calibration in an "imu" object, older ones at top level.
+  const json* imu = &j;
+  if (auto it = j.find("imu"); it != j.end() && it->is_object()) imu = &*it;
+  struct Field {
+    const char* key;
+    Eigen::Vector3d* dst;
+  } fields[] = {{"acc_scale", &c.imu.acc_scale},
+                {"acc_bias", &c.imu.acc_bias_mps2},
+                {"gyro_scale", &c.imu.gyro_scale},
+                {"gyro_bias", &c.imu.gyro_bias_radps}};
+  for (const auto& f : fields) {
+    auto it = imu->find(f.key);
+    if (it == imu->end()) continue;
+    if (!read_vec3(*it, *f.dst)) return fail(std::string("IMU calibration '") + f.key + "' is not a finite 3-vector");
+  }
+  if (error) error->clear();
+  return c;
+}
+
+std::optional<ViveConfig> parse_config_stream(ByteView compressed, std::string* error) {
+  std::string text;
+  const std::string why = inflate_zlib(compressed, text);
+  if (!why.empty()) {
+    if (error) *error = why;
+    return std::nullopt;
+  }
+  return parse_config_json(text, error);
+}
+
+}  // namespace deixis::devices
