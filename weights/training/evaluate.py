@@ -24,17 +24,15 @@ import time
 import numpy as np
 import torch
 
-from features import matrix_to_quat, quat_to_matrix, tip_from_output, yaw_matrix
+from features import tip_from_output
 from metrics import aim_straight_tip, pointing_errors, touching_error_cm
 from model import make_model
 from rollout import retarget
+from session_csv import AVATAR_ROOT, USER_ROOT, write_session
 from takes import completion_frames, read_take
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, '..', '..'))
-# Arbitrary rooms, so that the world <-> root transforms are exercised too.
-USER_ROOT = (0.5, 1.6, -1.0, 20.0)
-AVATAR_ROOT = (-2.0, 0.0, 3.0, -40.0)
 
 
 def avatar_target_track(user, partner):
@@ -67,29 +65,6 @@ def make_cases(folder):
                         break
                 cases.append((t.person, t, avatar_target_track(t, partner)))
     return cases
-
-
-def to_world(root, pos, rot=None):
-    r = yaw_matrix(np.radians(root[3]))
-    p = np.asarray(root[:3]) + pos @ r.T
-    return p if rot is None else (p, matrix_to_quat(r @ rot))
-
-
-def write_session(path, take, avatar_target):
-    head, qh = to_world(USER_ROOT, take.head_pos, quat_to_matrix(take.head_quat))
-    hand, qw = to_world(USER_ROOT, take.hand_pos, quat_to_matrix(take.hand_quat))
-    tip = to_world(USER_ROOT, take.tip)
-    user_t = to_world(USER_ROOT, take.target)
-    av_t = to_world(AVATAR_ROOT, avatar_target)
-    cols = (['frame', 'time'] + [f'head_{c}' for c in ('px', 'py', 'pz', 'qx', 'qy', 'qz', 'qw')]
-            + [f'hand_{c}' for c in ('px', 'py', 'pz', 'qx', 'qy', 'qz', 'qw')]
-            + ['tip_px', 'tip_py', 'tip_pz', 'user_target_x', 'user_target_y', 'user_target_z',
-               'avatar_target_x', 'avatar_target_y', 'avatar_target_z'])
-    data = np.concatenate([head, qh, hand, qw, tip, user_t, av_t], axis=1)
-    with open(path, 'w') as f:
-        f.write(','.join(cols) + '\n')
-        for i, row in enumerate(data):
-            f.write(f'{i},{i / 30.0:.6f},' + ','.join(f'{v:.7f}' for v in row) + '\n')
 
 
 def cli_outputs(cli, weights, cases, workdir, label):

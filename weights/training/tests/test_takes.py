@@ -134,3 +134,34 @@ class TakeFormat(unittest.TestCase):
 
 if __name__ == '__main__':
     unittest.main()
+
+
+class SessionConverter(unittest.TestCase):
+    def test_session_round_trip(self):
+        import convert_session
+        import session_csv as evaluate
+        take = sample_take()
+        with tempfile.TemporaryDirectory() as d:
+            session = os.path.join(d, 'session.csv')
+            evaluate.write_session(session, take, take.target)
+            got = convert_session.convert(session, 1.70, False, root=evaluate.USER_ROOT)
+        self.assertEqual(got.category, 'point_two')
+        for name in ('head_pos', 'hand_pos', 'tip', 'target'):
+            np.testing.assert_allclose(getattr(got, name), getattr(take, name), atol=1e-6, err_msg=name)
+        dots = np.abs(np.sum(got.head_quat * take.head_quat, axis=1))
+        np.testing.assert_allclose(dots, 1.0, atol=1e-6)
+        # Estimated Hold labels cover the true completion states.
+        hold = takes.STATES.index('Hold')
+        for f in takes.completion_frames(take):
+            self.assertTrue(np.any(got.state[f:f + 6] == hold))
+        self.assertEqual(len(takes.completion_frames(got)), 2)
+
+    def test_bad_session_is_named(self):
+        import convert_session
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, 's.csv')
+            with open(path, 'w') as f:
+                f.write('time,head_px\n0,1\n')
+            with self.assertRaises(takes.TakeError) as cm:
+                convert_session.convert(path, 1.7, False)
+            self.assertIn(f'{path}:1:', str(cm.exception))
