@@ -1,2 +1,184 @@
+// `deixis retarget [options] SESSION.csv`: retargets a tracked session to the
+// avatar and writes the avatar's motion as CSV.
+#include <cmath>
 #include <cstdio>
-int run_retarget(int, char**) { std::fprintf(stderr, "retarget: not built yet\n"); return 2; }
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../engine/retargeter.hpp"
+#include "../features/root_frame.hpp"
+#include "../features/scale.hpp"
+#include "../weights/default_model.hpp"
+#include "../weights/file_io.hpp"
+#include "../weights/load.hpp"
+#include "session_csv.hpp"
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void print_usage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: deixis retarget [options] SESSION.csv\n"
+               "Retargets the user's deictic motion in SESSION.csv (30 fps, model convention: left-handed,\n"
+               "y up, z forward, metres) to the avatar, and writes the avatar's motion as CSV.\n"
+               "options:\n"
+               "  --weights FILE          weights, JSON or binary (default: the built-in model)\n"
+               "  --user-height M         the user's height in metres (default 1.70)\n"
+               "  --avatar-height M       the avatar's height (default: the user's)\n"
+               "  --user-root x,y,z,yaw   the user's root in their room, yaw in degrees\n"
+               "                          (default: the first frame's head position and heading)\n"
+               "  --avatar-root x,y,z,yaw the avatar's root in its room (default 0,0,0,0)\n"
+               "  --mode pointing|touching|auto  (default auto: touching within 0.8 m x scale)\n"
+               "  --handedness right|left the user's pointing hand (default right)\n"
+               "  --out FILE              output CSV (default: standard output)\n"
+               "Yaw turns about +y; yaw 0 faces +z, yaw 90 faces +x.\n");
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "deixis retarget: %s\n", message.c_str());
+  return 2;
+}
+
+bool parse_root(const std::string& text, deixis::RootFrame& root) {
+  double v[4];
+  std::size_t start = 0;
+  for (int k = 0; k < 4; ++k) {
+    const std::size_t comma = text.find(',', start);
+    if ((k < 3) == (comma == std::string::npos)) return false;
+    const std::string cell = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!deixis::cli::parse_number(cell, v[k]) || !std::isfinite(v[k]) || std::abs(v[k]) > deixis::cli::kMaxCoordinate)
+      return false;
+    start = comma + 1;
+  }
+  root.origin_world = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
+  root.yaw = float(v[3] * kPi / 180.0);
+  return true;
+}
+
+bool parse_height(const std::string& text, float& out) {
+  double v;
+  if (!deixis::cli::parse_number(text, v) || !(v >= 0.5 && v <= 2.5)) return false;
+  out = float(v);
+  return true;
+}
+
+void append_number(std::string& s, double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, ",%.7g", v);
+  s += buf;
+}
+
+}  // namespace
+
+int run_retarget(int argc, char** argv) {
+  std::string weights_path, out_path, session_path;
+  std::string user_root_text, avatar_root_text = "0,0,0,0";
+  float user_height = deixis::kTrainingHeightMetres, avatar_height = -1.0f;
+  deixis::ActionMode mode = deixis::ActionMode::automatic;
+  deixis::Hand hand = deixis::Hand::right;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&](std::string& dst) {
+      if (i + 1 >= argc) return false;
+      dst = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--help" || a == "-h") {
+      print_usage(stdout);
+      return 0;
+    } else if (a == "--weights") {
+      if (!value(weights_path)) return fail("--weights needs a file");
+    } else if (a == "--out") {
+      if (!value(out_path)) return fail("--out needs a file");
+    } else if (a == "--user-height") {
+      if (!value(v) || !parse_height(v, user_height)) return fail("--user-height needs metres between 0.5 and 2.5");
+    } else if (a == "--avatar-height") {
+      if (!value(v) || !parse_height(v, avatar_height)) return fail("--avatar-height needs metres between 0.5 and 2.5");
+    } else if (a == "--user-root") {
+      if (!value(user_root_text)) return fail("--user-root needs x,y,z,yaw_deg");
+    } else if (a == "--avatar-root") {
+      if (!value(avatar_root_text)) return fail("--avatar-root needs x,y,z,yaw_deg");
+    } else if (a == "--mode") {
+      if (!value(v)) return fail("--mode needs pointing, touching or auto");
+      if (v == "pointing") mode = deixis::ActionMode::pointing;
+      else if (v == "touching") mode = deixis::ActionMode::touching;
+      else if (v == "auto") mode = deixis::ActionMode::automatic;
+      else return fail("--mode '" + v + "': use pointing, touching or auto");
+    } else if (a == "--handedness") {
+      if (!value(v)) return fail("--handedness needs right or left");
+      if (v == "right") hand = deixis::Hand::right;
+      else if (v == "left") hand = deixis::Hand::left;
+      else return fail("--handedness '" + v + "': use right or left");
+    } else if (a.size() > 1 && a[0] == '-' && a != "-") {
+      return fail("unknown option '" + a + "' (see --help)");
+    } else if (session_path.empty()) {
+      session_path = a;
+    } else {
+      return fail("more than one session file given");
+    }
+  }
+  if (session_path.empty()) {
+    print_usage(stderr);
+    return 2;
+  }
+  if (avatar_height < 0.0f) avatar_height = user_height;
+
+  const deixis::weights::LoadResult loaded =
+      weights_path.empty() ? deixis::weights::load_default_model() : deixis::weights::load_weights_file(weights_path);
+  if (!loaded) return fail(loaded.error);
+
+  std::vector<deixis::cli::SessionFrame> frames;
+  std::string error;
+  if (!deixis::cli::read_session_csv(session_path, frames, error)) return fail(error);
+
+  deixis::RetargeterConfig config;
+  if (user_root_text.empty()) {
+    config.user_root_world = deixis::calibrate_root(frames.front().user.head_position, frames.front().user.head_rotation);
+  } else if (!parse_root(user_root_text, config.user_root_world)) {
+    return fail("--user-root '" + user_root_text + "': expected x,y,z,yaw_deg");
+  }
+  if (!parse_root(avatar_root_text, config.avatar_root_world))
+    return fail("--avatar-root '" + avatar_root_text + "': expected x,y,z,yaw_deg");
+  config.user_scale = deixis::scale_from_height(user_height);
+  config.avatar_scale = deixis::scale_from_height(avatar_height);
+  config.mode = mode;
+  config.user_hand = hand;
+  auto retargeter = std::make_unique<deixis::Retargeter>(loaded.model, config);
+
+  std::string out = "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,"
+                    "hand_px,hand_py,hand_pz,hand_qx,hand_qy,hand_qz,hand_qw,tip_px,tip_py,tip_pz";
+  for (int k = 0; k < deixis::kOutputs; ++k) out += ",y" + std::to_string(k);
+  out += "\n";
+  for (const auto& f : frames) {
+    // The reader has refused non-finite values already, so every step runs.
+    retargeter->step(f.user, f.user_target_world, f.avatar_target_world);
+    const deixis::AvatarEffectors& e = retargeter->effectors();
+    out += std::to_string(f.frame);
+    append_number(out, f.time);
+    const auto pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
+      for (int k = 0; k < 3; ++k) append_number(out, p(k));
+      append_number(out, q.x());
+      append_number(out, q.y());
+      append_number(out, q.z());
+      append_number(out, q.w());
+    };
+    pose(e.head_position_world, e.head_rotation_world);
+    pose(e.hand_position_world, e.hand_rotation_world);
+    for (int k = 0; k < 3; ++k) append_number(out, e.fingertip_position_world(k));
+    for (int k = 0; k < deixis::kOutputs; ++k) append_number(out, e.y(k));
+    out += "\n";
+  }
+
+  if (out_path.empty() || out_path == "-") {
+    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size() || std::fflush(stdout) != 0)
+      return fail("cannot write to standard output");
+    return 0;
+  }
+  if (!deixis::write_file_atomically(out_path, out.data(), out.size(), error)) return fail(error);
+  return 0;
+}

@@ -17,8 +17,13 @@ inline Eigen::Vector3f normalized_or_zero(const Eigen::Vector3f& v) noexcept {
 
 /// Forward (column 2) then up (column 1) of a rotation matrix.
 inline Vector6f rotation_to_6d(const Eigen::Matrix3f& r) noexcept {
+  // Element by element: GCC 12 flags Eigen's packet copy of a 3-float column
+  // as an out-of-bounds read (-Warray-bounds) in optimised builds.
   Vector6f v;
-  v << r.col(2), r.col(1);
+  for (int k = 0; k < 3; ++k) {
+    v(k) = r(k, 2);
+    v(3 + k) = r(k, 1);
+  }
   return v;
 }
 

@@ -1,0 +1,196 @@
+#pragma once
+// The per-avatar runtime: takes the user's tracked head, wrist and index
+// fingertip each frame (30 fps) and gives the avatar's end effectors in the
+// avatar's room, keeping the two 20-frame windows and the autoregressive
+// avatar row (model-and-features.md, "Windows and the autoregressive avatar").
+//
+// One Retargeter per avatar; one ModelWeights shared read-only by many.
+// After construction, step() allocates nothing, takes no lock and throws
+// nothing.
+#include <cmath>
+#include <memory>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "../features/input_row.hpp"
+#include "../features/mirror.hpp"
+#include "../features/root_frame.hpp"
+#include "../features/scale.hpp"
+#include "model.hpp"
+#include "network_output.hpp"
+#include "target_transition.hpp"
+
+namespace deixis {
+
+/// Which deictic action the network is run for. `automatic` touches when the
+/// user's target is within arm's reach of the user's root (0.8 m x scale).
+enum class ActionMode { pointing, touching, automatic };
+
+/// Set once per avatar. Roots are placed in their own rooms (model convention,
+/// metres); scales are heights over 1.70 m.
+struct RetargeterConfig {
+  RootFrame user_root_world;
+  RootFrame avatar_root_world;
+  float user_scale = 1.0f;
+  float avatar_scale = 1.0f;
+  ActionMode mode = ActionMode::automatic;
+  Hand user_hand = Hand::right;  ///< mirrored through the model when it differs from the model's hand
+  TargetTransitionSettings target_transition;
+};
+
+/// The user's tracking at one frame, in the user's room (model convention,
+/// metres, unit quaternions). The wrist pose is carried for completeness; the
+/// features use the head and the fingertip.
+struct TrackingSample_world {
+  Eigen::Vector3f head_position = Eigen::Vector3f::Zero();
+  Eigen::Quaternionf head_rotation = Eigen::Quaternionf::Identity();
+  Eigen::Vector3f hand_position = Eigen::Vector3f::Zero();
+  Eigen::Quaternionf hand_rotation = Eigen::Quaternionf::Identity();
+  Eigen::Vector3f fingertip_position = Eigen::Vector3f::Zero();
+};
+
+/// The avatar at one frame. `_world` members are in the avatar's room,
+/// `_root` ones in its root frame; rotations orthonormalised; `y` is the
+/// network output in the avatar's root frame (pointing: after the scale;
+/// mirrored back for a mirrored hand). Owned by the Retargeter, valid until
+/// the next step().
+struct AvatarEffectors {
+  Eigen::Vector3f head_position_world = Eigen::Vector3f::Zero();
+  Eigen::Vector3f hand_position_world = Eigen::Vector3f::Zero();
+  Eigen::Vector3f fingertip_position_world = Eigen::Vector3f::Zero();
+  Eigen::Quaternionf head_rotation_world = Eigen::Quaternionf::Identity();
+  Eigen::Quaternionf hand_rotation_world = Eigen::Quaternionf::Identity();
+  Eigen::Vector3f head_position_root = Eigen::Vector3f::Zero();
+  Eigen::Vector3f hand_position_root = Eigen::Vector3f::Zero();
+  Eigen::Vector3f fingertip_position_root = Eigen::Vector3f::Zero();
+  Eigen::Matrix3f head_rotation_root = Eigen::Matrix3f::Identity();
+  Eigen::Matrix3f hand_rotation_root = Eigen::Matrix3f::Identity();
+  NetworkOutput y = NetworkOutput::Zero();
+  DeicticAction action = DeicticAction::pointing;
+  Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();  ///< as used, after any transition
+  Eigen::Vector3f avatar_target_world = Eigen::Vector3f::Zero();
+};
+
+enum class StepStatus {
+  ok,
+  rejected_non_finite,  ///< a NaN or infinity in the input: nothing changed, the last output stands
+};
+
+class Retargeter {
+ public:
+  /// `model` must be non-null; it is shared, never modified.
+  Retargeter(std::shared_ptr<const ModelWeights> model, const RetargeterConfig& config)
+      : model_(std::move(model)), config_(config), transition_(config.target_transition) {
+    mirror_ = config_.user_hand != model_->trained_hand;
+    reset();
+  }
+
+  /// Forget the history: the next step() fills the windows again.
+  void reset() noexcept {
+    started_ = false;
+    transition_.reset();
+    effectors_ = AvatarEffectors{};
+  }
+
+  /// One frame: user tracking and the two targets (each in its own room).
+  StepStatus step(const TrackingSample_world& user, const Eigen::Vector3f& user_target_world,
+                  const Eigen::Vector3f& avatar_target_world) noexcept {
+    if (!finite(user) || !user_target_world.allFinite() || !avatar_target_world.allFinite())
+      return StepStatus::rejected_non_finite;
+    transition_.update(user_target_world, avatar_target_world);
+
+    const RootFrame& ur = config_.user_root_world;
+    const RootFrame& ar = config_.avatar_root_world;
+    PoseSample_root pose;
+    pose.head = ur.point_to_root(user.head_position);
+    pose.head_forward = ur.rotation_to_root(user.head_rotation.toRotationMatrix()).col(2);
+    pose.fingertip = ur.point_to_root(user.fingertip_position);
+    Eigen::Vector3f user_target = ur.point_to_root(transition_.user());
+    Eigen::Vector3f avatar_target = ar.point_to_root(transition_.avatar());
+    if (mirror_) {
+      pose.head = mirror_sagittal(pose.head);
+      pose.head_forward = mirror_sagittal(pose.head_forward);
+      pose.fingertip = mirror_sagittal(pose.fingertip);
+      user_target = mirror_sagittal(user_target);
+      avatar_target = mirror_sagittal(avatar_target);
+    }
+
+    const DeicticAction action = choose_action(user_target);
+    const InputRow user_row = make_input_row(pose, user_target, network_scale(action, config_.user_scale));
+    const float avatar_net_scale = network_scale(action, config_.avatar_scale);
+    if (!started_) {
+      // Before 20 frames exist: the first user row repeated, and the avatar
+      // in the same first pose (sized to the avatar) seen against its target.
+      started_ = true;
+      user_window_.colwise() = user_row.transpose();
+      const float ratio = config_.avatar_scale / config_.user_scale;
+      PoseSample_root avatar_pose = pose;
+      avatar_pose.head *= ratio;
+      avatar_pose.fingertip *= ratio;
+      avatar_window_.colwise() = make_input_row(avatar_pose, avatar_target, avatar_net_scale).transpose();
+    } else {
+      push(user_window_, user_row);
+    }
+
+    NetworkOutput& y = effectors_.y;
+    forward_window(*model_, user_window_, avatar_window_, y, scratch_);
+    if (action == DeicticAction::pointing) apply_pointing_scale(y, config_.avatar_scale);
+    push(avatar_window_, avatar_row_from_output(y, avatar_target, avatar_net_scale));
+    if (mirror_) mirror_output_sagittal(y);
+
+    effectors_.action = action;
+    effectors_.user_target_world = transition_.user();
+    effectors_.avatar_target_world = transition_.avatar();
+    effectors_.head_position_root = head_position_root(y);
+    effectors_.hand_position_root = hand_position_root(y);
+    effectors_.fingertip_position_root = fingertip_root(y);
+    effectors_.head_rotation_root = head_rotation_root(y);
+    effectors_.hand_rotation_root = hand_rotation_root(y);
+    effectors_.head_position_world = ar.point_to_world(effectors_.head_position_root);
+    effectors_.hand_position_world = ar.point_to_world(effectors_.hand_position_root);
+    effectors_.fingertip_position_world = ar.point_to_world(effectors_.fingertip_position_root);
+    effectors_.head_rotation_world = Eigen::Quaternionf(ar.rotation_to_world(effectors_.head_rotation_root));
+    effectors_.hand_rotation_world = Eigen::Quaternionf(ar.rotation_to_world(effectors_.hand_rotation_root));
+    return StepStatus::ok;
+  }
+
+  const AvatarEffectors& effectors() const noexcept { return effectors_; }
+  const RetargeterConfig& config() const noexcept { return config_; }
+  const ModelWeights& model() const noexcept { return *model_; }
+  bool mirrored() const noexcept { return mirror_; }
+  /// The current windows (one column per frame, oldest first), for inspection.
+  const InputWindow& user_window() const noexcept { return user_window_; }
+  const InputWindow& avatar_window() const noexcept { return avatar_window_; }
+
+ private:
+  static bool finite(const TrackingSample_world& s) noexcept {
+    return s.head_position.allFinite() && s.head_rotation.coeffs().allFinite() && s.hand_position.allFinite() &&
+           s.hand_rotation.coeffs().allFinite() && s.fingertip_position.allFinite();
+  }
+
+  DeicticAction choose_action(const Eigen::Vector3f& user_target_root) const noexcept {
+    switch (config_.mode) {
+      case ActionMode::pointing: return DeicticAction::pointing;
+      case ActionMode::touching: return DeicticAction::touching;
+      case ActionMode::automatic: break;
+    }
+    return action_for_target_distance(user_target_root.norm(), config_.user_scale);
+  }
+
+  static void push(InputWindow& w, const InputRow& row) noexcept {
+    for (int t = 0; t + 1 < kWindowFrames; ++t) w.col(t) = w.col(t + 1);
+    w.col(kWindowFrames - 1) = row.transpose();
+  }
+
+  std::shared_ptr<const ModelWeights> model_;
+  RetargeterConfig config_;
+  bool mirror_ = false;
+  bool started_ = false;
+  TargetTransition transition_;
+  InputWindow user_window_, avatar_window_;
+  ForwardScratch scratch_;
+  AvatarEffectors effectors_;
+};
+
+}  // namespace deixis

@@ -1,0 +1,69 @@
+#pragma once
+// Target switches (paper section 5.2.1): when the target changes, its
+// position moves linearly from the old target to the new one, for the user
+// and the avatar alike, so neither window sees a jump.
+#include <Eigen/Core>
+
+namespace deixis {
+
+/// Settings for detecting and smoothing a switch. A target that moves less
+/// than `switch_distance_metres` in one frame is followed as is (a moving
+/// object, or a session that already interpolates).
+struct TargetTransitionSettings {
+  float switch_distance_metres = 0.05f;
+  int transition_frames = 15;  ///< 0.5 s at 30 fps
+};
+
+/// The user's and the avatar's targets, in their own worlds, metres. Plain
+/// value type; no allocation.
+class TargetTransition {
+ public:
+  explicit TargetTransition(TargetTransitionSettings settings = {}) noexcept : settings_(settings) {}
+
+  void reset() noexcept { started_ = false; }
+
+  /// Takes this frame's requested targets; afterwards user()/avatar() hold
+  /// the positions the features should use for this frame.
+  void update(const Eigen::Vector3f& user_world, const Eigen::Vector3f& avatar_world) noexcept {
+    if (!started_) {
+      started_ = true;
+      user_ = to_user_ = user_world;
+      avatar_ = to_avatar_ = avatar_world;
+      remaining_ = 0;
+      return;
+    }
+    const bool switched = (user_world - to_user_).norm() > settings_.switch_distance_metres ||
+                          (avatar_world - to_avatar_).norm() > settings_.switch_distance_metres;
+    if (switched && settings_.transition_frames > 0) {
+      from_user_ = user_;
+      from_avatar_ = avatar_;
+      remaining_ = settings_.transition_frames;
+    }
+    to_user_ = user_world;
+    to_avatar_ = avatar_world;
+    if (remaining_ > 0) {
+      --remaining_;
+      const float alpha =
+          1.0f - static_cast<float>(remaining_) / static_cast<float>(settings_.transition_frames);
+      user_ = from_user_ + alpha * (to_user_ - from_user_);
+      avatar_ = from_avatar_ + alpha * (to_avatar_ - from_avatar_);
+    } else {
+      user_ = to_user_;
+      avatar_ = to_avatar_;
+    }
+  }
+
+  const Eigen::Vector3f& user() const noexcept { return user_; }
+  const Eigen::Vector3f& avatar() const noexcept { return avatar_; }
+  bool in_transition() const noexcept { return remaining_ > 0; }
+
+ private:
+  TargetTransitionSettings settings_;
+  bool started_ = false;
+  int remaining_ = 0;
+  Eigen::Vector3f user_ = Eigen::Vector3f::Zero(), avatar_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f from_user_ = Eigen::Vector3f::Zero(), from_avatar_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f to_user_ = Eigen::Vector3f::Zero(), to_avatar_ = Eigen::Vector3f::Zero();
+};
+
+}  // namespace deixis
