@@ -1,1 +1,8 @@
-# tests for cli/
+deixis_add_test(cli_retarget_test SOURCES retarget_cli_test.cpp LIBS deixis::engine deixis::weights)
+target_include_directories(cli_retarget_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(cli_retarget_test PRIVATE DEIXIS_CLI="$<TARGET_FILE:deixis>")
+add_dependencies(cli_retarget_test deixis)
+deixis_add_test(cli_retarget_official_test SHARED_DATA SOURCES retarget_official_test.cpp LIBS deixis::engine deixis::weights)
+target_include_directories(cli_retarget_official_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(cli_retarget_official_test PRIVATE DEIXIS_CLI="$<TARGET_FILE:deixis>")
+add_dependencies(cli_retarget_official_test deixis)
