@@ -69,7 +69,7 @@ void TrackingFrameAssembler::push_glove(const GloveFrame& g) {
 bool TrackingFrameAssembler::next_frame(double now_s, TrackingFrame& out) {
   if (!started_) return false;
   const double t = t0_ + static_cast<double>(next_index_) / settings_.rate_hz;
-  if (t > now_s) return false;
+  if (t > now_s - settings_.latency_s) return false;
   out = TrackingFrame{};
   out.index = next_index_++;
   out.time_s = t;

@@ -39,6 +39,9 @@ struct TrackingFrameSettings {
   Pose glove_to_hand;
   HandModelSettings hand;
   double max_hold_s = 0.1;  ///< a source older than this at frame time is invalid
+  /// A frame is emitted this long after its time, so that each source has a
+  /// sample after it to interpolate toward (sources at 90 Hz and faster).
+  double latency_s = 0.025;
 };
 
 /// Assembles frames from timestamped samples. Fixed-size buffers: pushing and
@@ -51,8 +54,9 @@ class TrackingFrameAssembler {
   void push_wrist_tracker(double time_s, const Pose& tracker_world);
   void push_glove(const GloveFrame& frame);
 
-  /// Emits the next frame whose time is <= `now_s` (one per call); false when
-  /// none is due yet. Frames are at t0 + k / rate_hz, t0 the first sample time.
+  /// Emits the next frame whose time is <= `now_s` - latency_s (one per call);
+  /// false when none is due yet. Frames are at t0 + k / rate_hz, t0 the first
+  /// sample time.
   bool next_frame(double now_s, TrackingFrame& out);
   const TrackingFrameSettings& settings() const { return settings_; }
 

@@ -1,0 +1,80 @@
+// `deixis devices`: exit codes, the no-device message, and replay --json keys.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = std::string(DEIXIS_BINARY_DIR) + "/cli/deixis " + args + " 2>&1";
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("deixis devices: usage errors exit 2 with a message") {
+  for (const char* args : {"devices", "devices frobnicate", "devices replay", "devices record out.bin",
+                           "devices record --vid zz --pid 2300 out.bin", "devices replay a b",
+                           "devices list --bogus"}) {
+    INFO(args);
+    const Run r = run(args);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains("deixis devices:"));
+  }
+  const Run missing = run("devices replay /nonexistent/capture.pcap.gz");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.out, Catch::Contains("cannot open"));
+  CHECK(run("devices --help").status == 0);
+}
+
+TEST_CASE("deixis devices list works without devices") {
+  const Run r = run("devices list");
+  CHECK(r.status == 0);
+  // Either devices are listed (vid:pid lines) or it says there are none.
+  const bool none = r.out.find("no Lighthouse (Vive) devices found") != std::string::npos;
+  const bool some = r.out.find("28de:") != std::string::npos || r.out.find("0bb4:") != std::string::npos;
+  CHECK((none || some));
+}
+
+TEST_CASE("deixis devices replay --json prints the documented keys") {
+  const fs::path capture = fs::path(DEIXIS_SHARED_DIR) / "fixtures" / "vive" / "tracker-gen2-wired-buttons.pcap.gz";
+  if (!fs::exists(capture)) {
+    WARN("no capture at " << capture << "; replay part not run");
+    return;
+  }
+  const Run r = run("devices replay --json " + capture.string());
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  REQUIRE(j.is_array());
+  REQUIRE(j.size() == 1);
+  for (const char* key : {"vid", "pid", "serial", "model_number", "sensors", "imu_samples", "imu_rate_hz",
+                          "accel_g_median", "button_events", "light_pulses"})
+    CHECK(j[0].contains(key));
+  // The .usbdevs line says 10462 8960: 28de:2300.
+  CHECK(j[0]["vid"] == 0x28de);
+  CHECK(j[0]["pid"] == 0x2300);
+  CHECK(j[0]["sensors"].get<int>() > 0);
+  const Run text = run("devices replay " + capture.string());
+  CHECK(text.status == 0);
+  CHECK_THAT(text.out, Catch::Contains("device 28de:2300") && Catch::Contains("accel median"));
+}
