@@ -143,8 +143,9 @@ int run_record(int argc, char** argv) {
   if (!have_vid || !have_pid) return bad_usage("record: --vid and --pid are required");
   if (out.empty()) return bad_usage("record: no output file given");
 
-  ReconnectingHidDevice device(vid, pid, serial,
-                               [](const std::string& e) { std::fprintf(stderr, "deixis devices record: %s\n", e.c_str()); });
+  ReconnectingHidDevice device(hidapi_opener(vid, pid, serial), [](const std::string& e) {
+    std::fprintf(stderr, "deixis devices record: %s\n", e.c_str());
+  });
   if (!device.try_open()) {
     std::fprintf(stderr, "deixis devices record: no HID device %s:%s%s is connected\n", hex4(vid).c_str(),
                  hex4(pid).c_str(), serial.empty() ? "" : (" with serial " + serial).c_str());

@@ -13,6 +13,7 @@ set(DEIXIS_DEVICES_PARSER_SOURCES
   glove.cpp
   gzip_file.cpp
   raw_recording.cpp
+  reconnecting_device.cpp
   usbmon_capture.cpp
   vive_buttons.cpp
   vive_config.cpp

@@ -2,7 +2,6 @@
 
 #include <cwchar>
 #include <mutex>
-#include <thread>
 
 #include <hidapi.h>
 
@@ -91,57 +90,19 @@ HidStatus HidapiDevice::send_feature(ByteView r) {
   return hid_send_feature_report(handle_, r.data, r.size) < 0 ? HidStatus::error : HidStatus::ok;
 }
 
-ReconnectingHidDevice::ReconnectingHidDevice(std::uint16_t vid, std::uint16_t pid, std::string serial,
-                                             std::function<void(const std::string&)> on_event)
-    : vendor_id_(vid), product_id_(pid), serial_(std::move(serial)), on_event_(std::move(on_event)) {
-  info_.vendor_id = vid;
-  info_.product_id = pid;
-  info_.serial = serial_;
-}
-
-bool ReconnectingHidDevice::try_open() {
-  if (device_) return true;
-  next_attempt_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-  std::string error;
-  for (const auto& i : enumerate_hid(vendor_id_, product_id_, &error)) {
-    if (!serial_.empty() && i.serial != serial_) continue;
-    device_ = HidapiDevice::open(i, error);
-    if (device_) {
-      info_ = device_->info();
-      if (on_event_) on_event_("opened " + info_.path + (info_.serial.empty() ? "" : " serial " + info_.serial));
-      return true;
+DeviceOpener hidapi_opener(std::uint16_t vid, std::uint16_t pid, std::string serial) {
+  return [vid, pid, serial](std::string& description) -> std::unique_ptr<HidDevice> {
+    std::string error;
+    for (const auto& i : enumerate_hid(vid, pid, &error)) {
+      if (!serial.empty() && i.serial != serial) continue;
+      if (auto d = HidapiDevice::open(i, error)) {
+        description = i.path + (i.serial.empty() ? "" : " serial " + i.serial);
+        return d;
+      }
     }
-  }
-  return false;
-}
-
-void ReconnectingHidDevice::drop(const char* why) {
-  device_.reset();
-  if (on_event_) on_event_(std::string(why) + "; will re-open when it returns");
-}
-
-HidStatus ReconnectingHidDevice::read_input(HidReport& out, int timeout_ms) {
-  if (!device_) {
-    if (std::chrono::steady_clock::now() < next_attempt_ || !try_open()) {
-      if (timeout_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms < 100 ? timeout_ms : 100));
-      return HidStatus::disconnected;
-    }
-  }
-  const HidStatus s = device_->read_input(out, timeout_ms);
-  if (s == HidStatus::disconnected) drop("device unplugged");
-  return s;
-}
-
-HidStatus ReconnectingHidDevice::get_feature(std::uint8_t id, HidReport& out) {
-  if (!device_ && !try_open()) return HidStatus::disconnected;
-  return device_->get_feature(id, out);
-}
-
-HidStatus ReconnectingHidDevice::send_feature(ByteView r) {
-  if (!device_ && !try_open()) return HidStatus::disconnected;
-  const HidStatus s = device_->send_feature(r);
-  if (s == HidStatus::error) drop("device stopped answering");
-  return s;
+    description = error;
+    return nullptr;
+  };
 }
 
 }  // namespace deixis::devices

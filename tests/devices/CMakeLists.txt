@@ -9,3 +9,4 @@ deixis_add_test(devices_captures_test SOURCES captures_test.cpp LIBS deixis::dev
 deixis_add_test(devices_realtime_test SOURCES realtime_test.cpp alloc_counter.cpp LIBS deixis::devices ${CMAKE_DL_LIBS} Threads::Threads)
 deixis_add_test(devices_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(devices_cli_test deixis)
+deixis_add_test(devices_transport_test SOURCES transport_test.cpp LIBS deixis::devices ZLIB::ZLIB)
