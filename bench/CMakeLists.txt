@@ -1,2 +1,9 @@
 find_package(benchmark REQUIRED)
 # One benchmark program per source folder; see bench/README.md for figures.
+
+# Devices: report decoding, orientation update, TrackingFrame, capture replay (devices/README.md, "Performance").
+if(TARGET deixis_devices)
+  add_executable(bench_devices bench_devices.cpp)
+  target_link_libraries(bench_devices PRIVATE benchmark::benchmark deixis_devices deixis_warnings)
+  target_compile_definitions(bench_devices PRIVATE DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}")
+endif()
