@@ -10,3 +10,18 @@ deixis_add_test(devices_realtime_test SOURCES realtime_test.cpp alloc_counter.cp
 deixis_add_test(devices_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(devices_cli_test deixis)
 deixis_add_test(devices_transport_test SOURCES transport_test.cpp LIBS deixis::devices ZLIB::ZLIB)
+
+# Short libFuzzer runs (DEIXIS_FUZZ=ON with clang): 20000 inputs each from the
+# synthetic seeds; new inputs go to a scratch folder, never into the seeds.
+if(TARGET deixis_fuzz_seeds)
+  set(seed_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz_seeds)
+  add_test(NAME fuzz_seeds COMMAND deixis_fuzz_seeds ${seed_dir})
+  set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds)
+  foreach(target ${DEIXIS_FUZZ_TARGETS})
+    set(scratch ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scratch_${target})
+    file(MAKE_DIRECTORY ${scratch})
+    add_test(NAME fuzz_${target}_short
+             COMMAND fuzz_${target} -runs=20000 -seed=1 -max_len=4096 ${scratch} ${seed_dir}/${target})
+    set_tests_properties(fuzz_${target}_short PROPERTIES FIXTURES_REQUIRED fuzz_seeds)
+  endforeach()
+endif()
