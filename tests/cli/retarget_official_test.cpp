@@ -58,8 +58,8 @@ Errors measure(const std::vector<DeicticAct>& acts, float user_height, const Roo
   Errors e;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     if (!frames[k].completion_state) continue;
-    const Eigen::Vector3f head(float(out["head_px"][k]), float(out["head_py"][k]), float(out["head_pz"][k]));
-    const Eigen::Vector3f tip(float(out["tip_px"][k]), float(out["tip_py"][k]), float(out["tip_pz"][k]));
+    const Eigen::Vector3f head(static_cast<float>(out["head_px"][k]), static_cast<float>(out["head_py"][k]), static_cast<float>(out["head_pz"][k]));
+    const Eigen::Vector3f tip(static_cast<float>(out["tip_px"][k]), static_cast<float>(out["tip_py"][k]), static_cast<float>(out["tip_pz"][k]));
     const Eigen::Vector3f target = frames[k].avatar_target_world;
     // In the avatar's root frame, as the paper measures (section 5.1.1).
     const Eigen::Vector3f ray = avatar_root.rotation_world().transpose() * (tip - head);

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The whole test suite, as the README's second command and CI run it:
+#   1. a Release build (GCC) and every test, including the parity tests
+#      against ../shared/official and the device-capture tests;
+#   2. a Clang build with AddressSanitizer and UndefinedBehaviorSanitizer,
+#      which also builds the libFuzzer targets, and every C++ test again,
+#      plus a short run of each fuzzer.
+# Set DEIXIS_WERROR=ON to make warnings errors (CI does).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+werror="${DEIXIS_WERROR:-OFF}"
+jobs="${DEIXIS_JOBS:-2}"
+
+packages=(cmake make g++ clang libclang-rt-dev pkg-config libeigen3-dev nlohmann-json3-dev catch2
+          libbenchmark-dev libhidapi-dev libusb-1.0-0-dev zlib1g-dev python3 python3-torch python3-numpy
+          python3-scipy)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "== installing: ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"
+fi
+
+echo "== release build (gcc)"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDEIXIS_WERROR="$werror" > /dev/null
+cmake --build build -j"$jobs"
+ctest --test-dir build -j"$jobs" --output-on-failure
+
+echo "== sanitizer build (clang, address + undefined, fuzzers)"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DDEIXIS_SANITIZE=ON -DDEIXIS_FUZZ=ON -DDEIXIS_BUILD_BENCH=OFF -DDEIXIS_WERROR="$werror" > /dev/null
+cmake --build build-sanitize -j"$jobs"
+# The Python training tests do not run C++ code; they ran in the first pass.
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -E '^training_'
