@@ -27,7 +27,8 @@ void usage(std::FILE* out) {
                "  list     connected Lighthouse devices (ids, serials, models); --all: every HID device\n"
                "  record   raw input reports of any HID device to OUT (deixis raw HID recording);\n"
                "           V and P in hex (0x28de or 28de) or decimal; stops after N s or on Ctrl-C\n"
-               "  replay   decode a usbmon pcap(.gz) capture or a raw recording and print, per device,\n"
+               "  replay   decode a usbmon pcap(.gz) capture, a raw recording or a libsurvive .rec log\n"
+               "           and print, per device,\n"
                "           ids, serial, model, sensors, IMU samples / rate / median |accel|, button and\n"
                "           light events; --json prints a JSON array\n");
 }
@@ -215,23 +216,27 @@ int run_replay(int argc, char** argv) {
   }
   std::printf("%s: %zu records, %zu devices", path.c_str(), s.records, s.devices.size());
   if (s.trailing_bytes) std::printf(" (%zu bytes after the gzip stream ignored)", s.trailing_bytes);
+  if (s.from_libsurvive_log) std::printf(" (libsurvive event log: configuration and light only, no IMU)");
   std::printf("\n");
   for (const auto& d : s.devices) {
-    std::printf("device %s:%s %s (bus %u dev %u)\n", hex4(d.vendor_id).c_str(), hex4(d.product_id).c_str(),
-                d.name.c_str(), static_cast<unsigned>(d.bus), static_cast<unsigned>(d.devnum));
-    std::printf("  serial          %s\n", d.serial.empty() ? "-" : d.serial.c_str());
+    std::printf("device %s:%s %s", hex4(d.vendor_id).c_str(), hex4(d.product_id).c_str(), d.name.c_str());
+    if (d.devnum != 0) std::printf(" (bus %u dev %u)", static_cast<unsigned>(d.bus), static_cast<unsigned>(d.devnum));
+    std::printf("\n  serial          %s\n", d.serial.empty() ? "-" : d.serial.c_str());
     std::printf("  model number    %s\n", d.model_number.empty() ? "-" : d.model_number.c_str());
     if (!d.config_error.empty()) std::printf("  configuration   none: %s\n", d.config_error.c_str());
     std::printf("  sensors         %zu\n", d.sensors);
     std::printf("  IMU samples     %llu distinct\n", static_cast<unsigned long long>(d.imu_samples));
     std::printf("  IMU rate        %.2f Hz (device ticks)\n", d.imu_rate_hz);
-    std::printf("  accel median    %.4f g (IMU ranges %s)\n", d.accel_g_median,
-                d.ranges_from_device ? "from report 0x01" : "assumed, no 0x01 answer");
-    std::printf("  button events   %llu\n", static_cast<unsigned long long>(d.button_events));
+    std::printf("  accel median    %.4f g", d.accel_g_median);
+    if (d.imu_samples > 0)
+      std::printf(" (IMU ranges %s)", d.ranges_from_device ? "from report 0x01" : "assumed, no 0x01 answer");
+    std::printf("\n  button events   %llu\n", static_cast<unsigned long long>(d.button_events));
     std::printf("  light pulses    %llu", static_cast<unsigned long long>(d.light_pulses));
     if (d.light_syncs) std::printf(" (+%llu LH2 syncs)", static_cast<unsigned long long>(d.light_syncs));
-    std::printf("\n  input reports   %llu (%llu rejected)\n", static_cast<unsigned long long>(d.input_reports),
-                static_cast<unsigned long long>(d.rejected_reports));
+    std::printf("\n");
+    if (!s.from_libsurvive_log)
+      std::printf("  input reports   %llu (%llu rejected)\n", static_cast<unsigned long long>(d.input_reports),
+                  static_cast<unsigned long long>(d.rejected_reports));
   }
   return 0;
 }

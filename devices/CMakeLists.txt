@@ -12,6 +12,7 @@ set(DEIXIS_DEVICES_PARSER_SOURCES
   capture_summary.cpp
   glove.cpp
   gzip_file.cpp
+  libsurvive_log.cpp
   raw_recording.cpp
   reconnecting_device.cpp
   usbmon_capture.cpp

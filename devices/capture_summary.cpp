@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "gzip_file.hpp"
+#include "libsurvive_log.hpp"
 #include "raw_recording.hpp"
 #include "usbmon_capture.hpp"
 #include "vive_driver.hpp"
@@ -121,6 +122,36 @@ CaptureSummary summarise_capture(const std::string& path, bool keep_imu_samples)
     s.product_id = recording.info().product_id;
     out.records = recording.input_count();
     out.devices.push_back(summarise_device(recording, s, keep_imu_samples));
+    return out;
+  }
+
+  const std::string text(reinterpret_cast<const char*>(bytes.data), bytes.size);
+  if (looks_like_libsurvive_log(text)) {
+    LibsurviveLog log;
+    if (std::string e = parse_libsurvive_log(text, log); !e.empty()) {
+      out.error = "'" + path + "': " + e;
+      return out;
+    }
+    // What libsurvive logged: configuration and light; these logs carry no IMU samples.
+    out.records = log.lines;
+    out.from_libsurvive_log = true;
+    for (const auto& d : log.devices) {
+      DeviceSummary s;
+      s.name = d.codename;
+      if (d.config) {
+        s.vendor_id = static_cast<std::uint16_t>(d.config->device_vid);
+        s.product_id = static_cast<std::uint16_t>(d.config->device_pid);
+        s.serial = d.config->serial;
+        s.model_number = d.config->model_number;
+        s.sensors = d.config->sensor_count();
+      } else {
+        s.config_error = "no CONFIG line for " + d.codename;
+      }
+      s.light_pulses = d.sweeps.size();
+      s.light_syncs = d.syncs;
+      for (const auto& w : d.sweeps) s.max_light_sensor = std::max(s.max_light_sensor, w.sensor);
+      out.devices.push_back(std::move(s));
+    }
     return out;
   }
 

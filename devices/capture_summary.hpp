@@ -38,10 +38,12 @@ struct CaptureSummary {
   std::string error;  ///< empty when the capture decoded
   std::size_t records = 0;
   std::size_t trailing_bytes = 0;
+  bool from_libsurvive_log = false;  ///< a libsurvive .rec log: configuration and light only
   std::vector<DeviceSummary> devices;
 };
 
-/// Loads `path` (and `path`.usbdevs when present) and decodes every device.
+/// Loads `path` (a usbmon pcap, with `path`.usbdevs when present; a raw HID
+/// recording; or a libsurvive .rec log) and decodes every device.
 CaptureSummary summarise_capture(const std::string& path, bool keep_imu_samples = false);
 
 }  // namespace deixis::devices

@@ -153,6 +153,12 @@ void synthetic(const fs::path& out) {
     rec.insert(rec.end(), {0x20, 0x01, 0x02});
   }
   put(out / "glove_files", "raw_recording", rec);
+
+  const std::string log =
+      "0.001 INFO LOG synthetic\n"
+      "0.5 T0 CONFIG {\"device_serial_number\":\"LHR-0\",\"lighthouse_config\":{\"modelPoints\":[[0,0,0]]}}\n"
+      "1.0 T0 W 3 0 123456 0\n1.1 T0 Y 3 123000 0 0\n";
+  put(out / "libsurvive_log", "synthetic", Bytes(log.begin(), log.end()));
 }
 
 void from_captures(const fs::path& out, const fs::path& shared) {
@@ -160,6 +166,12 @@ void from_captures(const fs::path& out, const fs::path& shared) {
   if (!fs::is_directory(dir)) return;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
+    if (name.size() > 7 && name.substr(name.size() - 7) == ".rec.gz") {
+      const deixis::devices::GunzipResult g = deixis::devices::read_maybe_gzip(entry.path().string());
+      put(out / "libsurvive_log", name + ".head",
+          Bytes(g.data.begin(), g.data.begin() + std::min<std::ptrdiff_t>(65536, static_cast<std::ptrdiff_t>(g.data.size()))));
+      continue;
+    }
     if (name.size() < 8 || name.substr(name.size() - 8) != ".pcap.gz") continue;
     std::string error;
     auto cap = deixis::devices::UsbmonCapture::load(entry.path().string(), error);

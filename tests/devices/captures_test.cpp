@@ -7,10 +7,13 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <tuple>
 
 #include <catch2/catch.hpp>
 
 #include "devices/capture_summary.hpp"
+#include "devices/gzip_file.hpp"
+#include "devices/libsurvive_log.hpp"
 #include "devices/orientation_filter.hpp"
 #include "devices/usbmon_capture.hpp"
 #include "devices/vive_driver.hpp"
@@ -169,12 +172,76 @@ TEST_CASE("Button captures: every press has its release") {
   }
 }
 
-TEST_CASE("A file that is not a capture is refused with a reason") {
-  for (const auto& e : fs::directory_iterator(kVive)) {
-    const std::string p = e.path().string();
-    if (p.size() < 7 || p.substr(p.size() - 7) != ".rec.gz") continue;
-    INFO(p);
-    const CaptureSummary s = summarise_capture(p);
-    CHECK_THAT(s.error, Catch::Contains("not a usbmon pcap") || Catch::Contains("neither"));
+TEST_CASE("Lighthouse 2 light agrees with libsurvive's own decode of the same capture") {
+  // tracker-cal-attempt.rec.gz is libsurvive's event log of tracker-cal-attempt.pcap.gz.
+  const fs::path rec = kVive / "tracker-cal-attempt.rec.gz";
+  const fs::path pcap = kVive / "tracker-cal-attempt.pcap.gz";
+  if (!fs::exists(rec) || !fs::exists(pcap)) {
+    WARN("capture pair not present");
+    return;
   }
+  const GunzipResult text = read_maybe_gzip(rec.string());
+  REQUIRE(text.error.empty());
+  LibsurviveLog log;
+  REQUIRE(parse_libsurvive_log(std::string(text.data.begin(), text.data.end()), log).empty());
+  REQUIRE(log.devices.size() == 1);
+  const auto& theirs = log.devices[0];
+  REQUIRE(theirs.config);
+
+  std::string error;
+  auto cap = UsbmonCapture::load(pcap.string(), error);
+  REQUIRE(cap);
+  REQUIRE(cap->devices().size() == 1);
+  ReplayHidDevice replay(cap->devices()[0]);
+  ViveDriver driver(replay);
+  REQUIRE(driver.initialise().empty());
+  replay.on_host_feature = [&](ByteView b) { driver.on_host_feature(b); };
+  struct Light final : ViveEventSink {
+    std::vector<LightPulse> pulses;
+    std::uint64_t syncs = 0;
+    void on_light(const LightPulse& p) override { pulses.push_back(p); }
+    void on_sync(const LightSync&) override { ++syncs; }
+  } ours;
+  HidReport r;
+  while (replay.read_input(r, 0) == HidStatus::ok) driver.handle_input(r, ours);
+
+  // The same device, and every sweep libsurvive logged (channel, sensor, time)
+  // found among ours, with the sensor mapped through the channel map.
+  CHECK(driver.config()->serial == theirs.config->serial);
+  const auto& map = driver.config()->channel_map;
+  std::multiset<std::tuple<int, int, std::uint32_t>> decoded;
+  for (const auto& p : ours.pulses) {
+    const auto it = std::find(map.begin(), map.end(), p.sensor);
+    decoded.insert({p.channel, it == map.end() ? -1 : static_cast<int>(it - map.begin()), p.start_ticks});
+  }
+  std::size_t matched = 0;
+  for (const auto& w : theirs.sweeps) matched += decoded.count({w.channel, w.sensor, w.ticks}) > 0;
+  REQUIRE(theirs.sweeps.size() > 100000);
+  CHECK(static_cast<double>(matched) >= 0.999 * static_cast<double>(theirs.sweeps.size()));
+  CHECK(static_cast<double>(ours.pulses.size()) == Approx(static_cast<double>(theirs.sweeps.size())).epsilon(0.002));
+  CHECK(static_cast<double>(ours.syncs) == Approx(static_cast<double>(theirs.syncs)).epsilon(0.002));
+}
+
+TEST_CASE("A libsurvive log replays as configuration and light") {
+  const CaptureSummary s = summarise_capture((kVive / "tracker-cal-attempt.rec.gz").string());
+  if (!fs::exists(kVive / "tracker-cal-attempt.rec.gz")) return;
+  REQUIRE(s.error.empty());
+  CHECK(s.from_libsurvive_log);
+  REQUIRE(s.devices.size() == 1);
+  CHECK(s.devices[0].sensors == 22);
+  CHECK(s.devices[0].max_light_sensor < 22);  // logged sensors are model indices
+  CHECK(s.devices[0].imu_samples == 0);
+}
+
+TEST_CASE("A file that is neither capture nor log is refused with a reason") {
+  const fs::path dir = fs::temp_directory_path() / "deixis_devices_not_a_capture";
+  fs::create_directories(dir);
+  const fs::path p = dir / "noise.bin";
+  {
+    std::ofstream f(p, std::ios::binary);
+    for (int i = 0; i < 1000; ++i) f.put(static_cast<char>((i * 7919) & 0xff));
+  }
+  const CaptureSummary s = summarise_capture(p.string());
+  CHECK_THAT(s.error, Catch::Contains("neither a usbmon pcap capture nor"));
+  fs::remove_all(dir);
 }
