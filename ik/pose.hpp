@@ -1,0 +1,64 @@
+// A solved skeleton pose and forward kinematics.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+
+#include "skeleton.hpp"
+
+namespace deixis::ik {
+
+// Where the avatar stands: its root frame (origin at the eyes in standing pose,
+// forward on the ground plane) in its room. Model convention, metres.
+struct RootTransform {
+  Eigen::Vector3f position_world = Eigen::Vector3f::Zero();
+  Eigen::Quaternionf rotation_world = Eigen::Quaternionf::Identity();
+
+  Eigen::Vector3f point_to_world(const Eigen::Vector3f& p_root) const { return rotation_world * p_root + position_world; }
+  Eigen::Vector3f point_to_root(const Eigen::Vector3f& p_world) const {
+    return rotation_world.conjugate() * (p_world - position_world);
+  }
+};
+
+// Every joint of one frame. Caller-owned, fixed size (entries past
+// Skeleton::joint_count are unused). local_rotation[j] is joint j's frame relative
+// to its parent's (for the root joint: relative to the avatar's root frame);
+// identity is the rest pose. rotation_world / position_world are in the room
+// (RootTransform applied), model convention, metres.
+struct SkeletonPose {
+  std::array<Eigen::Quaternionf, kMaxJoints> local_rotation;
+  std::array<Eigen::Quaternionf, kMaxJoints> rotation_world;
+  std::array<Eigen::Vector3f, kMaxJoints> position_world;
+
+  SkeletonPose() {
+    local_rotation.fill(Eigen::Quaternionf::Identity());
+    rotation_world.fill(Eigen::Quaternionf::Identity());
+    position_world.fill(Eigen::Vector3f::Zero());
+  }
+};
+
+// World transforms from local rotations, joints first..count-1 (parents come first,
+// so recomputing from `first` on is enough after changing joint `first`).
+inline void forward_kinematics(const Skeleton& s, const Eigen::Quaternionf& base_rotation,
+                               const Eigen::Vector3f& base_position, const Eigen::Quaternionf* local,
+                               Eigen::Quaternionf* rotation, Eigen::Vector3f* position, int first = 0) {
+  for (int j = first; j < s.joint_count; ++j) {
+    const int p = s.parent[j];
+    if (p < 0) {
+      rotation[j] = base_rotation * local[j];
+      position[j] = base_rotation * s.offset_parent[j] + base_position;
+    } else {
+      rotation[j] = rotation[p] * local[j];
+      position[j] = position[p] + rotation[p] * s.offset_parent[j];
+    }
+  }
+}
+
+// Fills pose.rotation_world / position_world from pose.local_rotation.
+inline void forward_kinematics(const Skeleton& s, const RootTransform& root, SkeletonPose& pose) {
+  forward_kinematics(s, root.rotation_world, root.position_world, pose.local_rotation.data(),
+                     pose.rotation_world.data(), pose.position_world.data());
+}
+
+}  // namespace deixis::ik

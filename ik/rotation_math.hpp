@@ -1,0 +1,162 @@
+// Rotation helpers shared by the IK solvers and the BVH code. Frame-agnostic:
+// every function works in whatever frame its arguments share. Radians.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace deixis::ik {
+
+constexpr float kPi = 3.14159265358979323846f;
+
+inline float deg_to_rad(float deg) { return deg * (kPi / 180.0f); }
+inline float rad_to_deg(float rad) { return rad * (180.0f / kPi); }
+
+// The representative with w >= 0, so that the rotation vector has angle <= pi.
+inline Eigen::Quaternionf canonical(const Eigen::Quaternionf& q) {
+  return q.w() < 0.0f ? Eigen::Quaternionf(-q.w(), -q.x(), -q.y(), -q.z()) : q;
+}
+
+// Log map: axis * angle (radians), angle in [0, pi]. atan2 keeps small angles exact.
+inline Eigen::Vector3f rotation_vector(const Eigen::Quaternionf& q) {
+  const Eigen::Quaternionf c = canonical(q);
+  const float s = c.vec().norm();
+  if (s < 1e-8f) return 2.0f * c.vec();
+  return c.vec() * (2.0f * std::atan2(s, c.w()) / s);
+}
+
+// Exp map, inverse of rotation_vector.
+inline Eigen::Quaternionf quaternion_from_rotation_vector(const Eigen::Vector3f& r) {
+  const float angle = r.norm();
+  if (angle < 1e-8f) {
+    Eigen::Quaternionf q(1.0f, 0.5f * r.x(), 0.5f * r.y(), 0.5f * r.z());
+    return q.normalized();
+  }
+  const float s = std::sin(0.5f * angle) / angle;
+  return Eigen::Quaternionf(std::cos(0.5f * angle), r.x() * s, r.y() * s, r.z() * s);
+}
+
+// Angle of the rotation taking a to b, in [0, pi].
+inline float angle_between(const Eigen::Quaternionf& a, const Eigen::Quaternionf& b) {
+  const Eigen::Quaternionf d = a.conjugate() * b;
+  return 2.0f * std::atan2(d.vec().norm(), std::abs(d.w()));
+}
+
+// Shortest rotation taking direction a to direction b (any length, non-zero).
+// For opposite directions, a half turn about an axis perpendicular to a.
+// Written out rather than Quaternion::FromTwoVectors, whose opposite-vector
+// branch runs an SVD with dynamic-size temporaries.
+inline Eigen::Quaternionf rotation_between(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const float na = a.norm(), nb = b.norm();
+  if (na < 1e-12f || nb < 1e-12f) return Eigen::Quaternionf::Identity();
+  const Eigen::Vector3f u = a / na, v = b / nb;
+  const float d = u.dot(v);
+  if (d < -0.999999f) {
+    Eigen::Vector3f axis = u.cross(Eigen::Vector3f::UnitX());
+    if (axis.squaredNorm() < 1e-6f) axis = u.cross(Eigen::Vector3f::UnitY());
+    axis.normalize();
+    return Eigen::Quaternionf(0.0f, axis.x(), axis.y(), axis.z());
+  }
+  // q = (1 + d, u x v) normalised is the half-angle form of the rotation.
+  const Eigen::Vector3f c = u.cross(v);
+  Eigen::Quaternionf q(1.0f + d, c.x(), c.y(), c.z());
+  return q.normalized();
+}
+
+// Moves from `from` toward `to` by at most max_angle: the per-iteration step cap
+// that keeps a solver from flipping a joint in one go.
+inline Eigen::Quaternionf cap_rotation_step(const Eigen::Quaternionf& from, const Eigen::Quaternionf& to,
+                                            float max_angle) {
+  // |cos(angle / 2)| of the step; most steps are small and need no log map.
+  if (std::abs(from.dot(to)) >= std::cos(0.5f * max_angle)) return to;
+  const Eigen::Quaternionf delta = canonical(from.conjugate() * to);
+  const Eigen::Vector3f r = rotation_vector(delta);
+  const float angle = r.norm();
+  if (angle <= max_angle) return to;
+  return (from * quaternion_from_rotation_vector(r * (max_angle / angle))).normalized();
+}
+
+// Twist part of q about the unit axis (swing-twist decomposition, q = swing * twist
+// = twist' * swing'; the twist is the same in both orders).
+inline Eigen::Quaternionf twist_about(const Eigen::Quaternionf& q, const Eigen::Vector3f& axis) {
+  const Eigen::Quaternionf c = canonical(q);
+  const Eigen::Vector3f p = axis * c.vec().dot(axis);
+  Eigen::Quaternionf t(c.w(), p.x(), p.y(), p.z());
+  const float n = t.norm();
+  if (n < 1e-6f) return Eigen::Quaternionf::Identity();  // a half-turn swing: twist undefined
+  t.coeffs() /= n;
+  return t;
+}
+
+// Rotation R maximising sum w_i v_i . (R u_i), i.e. minimising sum w_i |R u_i - v_i|^2
+// for pairs of the same lengths: the best single rotation of a joint for several
+// effector points. Solved by fixed-point iteration on the rotation (each step turns
+// R by the torque sum w (R u) x v over the alignment sum, after Mueller et al. 2016,
+// "A robust method to extract the rotational part of deformations"): no SVD, no
+// allocation, well defined when the points are collinear (rank-deficient).
+template <int MaxPairs>
+struct PointPairs {
+  Eigen::Vector3f u[MaxPairs];
+  Eigen::Vector3f v[MaxPairs];
+  float w[MaxPairs];
+  int count = 0;
+  void add(const Eigen::Vector3f& from, const Eigen::Vector3f& to, float weight) {
+    if (count < MaxPairs && weight > 0.0f) {
+      u[count] = from;
+      v[count] = to;
+      w[count] = weight;
+      ++count;
+    }
+  }
+};
+
+template <int MaxPairs>
+inline Eigen::Quaternionf best_rotation(const PointPairs<MaxPairs>& pairs, int max_steps = 12) {
+  if (pairs.count == 1) return rotation_between(pairs.u[0], pairs.v[0]);
+  // A = sum w v u^T; the objective is tr(R^T A).
+  Eigen::Matrix3f a = Eigen::Matrix3f::Zero();
+  for (int i = 0; i < pairs.count; ++i) a += pairs.w[i] * pairs.v[i] * pairs.u[i].transpose();
+  if (!a.allFinite() || a.squaredNorm() < 1e-24f) return Eigen::Quaternionf::Identity();
+  Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
+  for (int step = 0; step < max_steps; ++step) {
+    const Eigen::Matrix3f r = q.toRotationMatrix();
+    const Eigen::Vector3f torque = r.col(0).cross(a.col(0)) + r.col(1).cross(a.col(1)) + r.col(2).cross(a.col(2));
+    const float align = r.col(0).dot(a.col(0)) + r.col(1).dot(a.col(1)) + r.col(2).dot(a.col(2));
+    const Eigen::Vector3f omega = torque / (std::abs(align) + 1e-9f);
+    const float angle = omega.norm();
+    if (angle < 1e-6f) break;
+    q = (quaternion_from_rotation_vector(omega) * q).normalized();
+  }
+  return q;
+}
+
+// Rotation matrix R = Rz(z) * Rx(x) * Ry(y) (BVH channel order Zrotation Xrotation
+// Yrotation) decomposed into (z, x, y) radians, x in [-pi/2, pi/2].
+inline Eigen::Vector3f euler_zxy_from_matrix(const Eigen::Matrix3f& r) {
+  const float sx = std::clamp(r(2, 1), -1.0f, 1.0f);
+  const float x = std::asin(sx);
+  float z = 0.0f;
+  float y = 0.0f;
+  if (std::abs(sx) < 0.99999f) {
+    z = std::atan2(-r(0, 1), r(1, 1));
+    y = std::atan2(-r(2, 0), r(2, 2));
+  } else {  // gimbal lock: z and y share one axis; put it all in z
+    z = std::atan2(r(1, 0), r(0, 0));
+  }
+  return Eigen::Vector3f(z, x, y);
+}
+
+inline Eigen::Matrix3f matrix_from_euler_zxy(const Eigen::Vector3f& zxy) {
+  return (Eigen::AngleAxisf(zxy[0], Eigen::Vector3f::UnitZ()) *
+          Eigen::AngleAxisf(zxy[1], Eigen::Vector3f::UnitX()) *
+          Eigen::AngleAxisf(zxy[2], Eigen::Vector3f::UnitY()))
+      .toRotationMatrix();
+}
+
+inline bool is_unit_quaternion(const Eigen::Quaternionf& q, float tolerance = 1e-3f) {
+  return q.coeffs().allFinite() && std::abs(q.squaredNorm() - 1.0f) <= tolerance;
+}
+
+}  // namespace deixis::ik

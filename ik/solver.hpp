@@ -1,0 +1,175 @@
+// The IK job: the avatar's upper body from the network's end effectors.
+//
+//   deixis::ik::IkJob job;
+//   job.skeleton = &skeleton;        // built once
+//   job.effectors = effectors;       // avatar root frame
+//   job.root = root;                 // avatar root in the room
+//   job.warm_start = &pose;          // last frame (optional)
+//   job.output = &pose;              // caller-owned
+//   if (!job.Run()) { /* job.Validate(&why) names the bad field */ }
+#pragma once
+
+#include <cmath>
+
+#include "ccd.hpp"
+#include "effectors.hpp"
+#include "fabrik.hpp"
+#include "pose.hpp"
+#include "skeleton.hpp"
+#include "solver_settings.hpp"
+#include "solver_work.hpp"
+
+namespace deixis::ik {
+
+// Inputs with safe defaults, caller-owned outputs; nothing allocates, nothing
+// throws. Run() solves the finger first with the wrist pinned at the hand target
+// (the wrist takes the hand rotation, the finger the rest of the way to the tip),
+// moves the wrist goal by whatever the finger cannot reach, then solves the body
+// for the head and wrist goals with the selected algorithm.
+struct IkJob {
+  const Skeleton* skeleton = nullptr;        // not owned; built (valid) skeleton
+  Effectors effectors;                       // targets in the avatar's root frame
+  RootTransform root;                        // the avatar's root in its room
+  SolverSettings settings;
+  const SkeletonPose* warm_start = nullptr;  // optional: previous result (may be `output`)
+  SkeletonPose* output = nullptr;            // required: local rotations, world transforms
+  IkResidual* residual = nullptr;            // optional
+
+  // Checks every field. On failure, `why` (if given) points to a static message
+  // naming the field.
+  bool Validate(const char** why = nullptr) const {
+    auto bad = [&](const char* what) {
+      if (why) *why = what;
+      return false;
+    };
+    auto position_ok = [](const Eigen::Vector3f& p) { return p.allFinite() && p.norm() < 1000.0f; };
+    if (!skeleton) return bad("skeleton is null");
+    if (!skeleton->valid) return bad("skeleton is not built (use build_skeleton or default_skeleton)");
+    if (!output) return bad("output is null");
+    const Effectors& e = effectors;
+    if (!position_ok(e.head_position_root)) return bad("effectors.head_position_root is not finite (or beyond 1 km)");
+    if (!position_ok(e.hand_position_root)) return bad("effectors.hand_position_root is not finite (or beyond 1 km)");
+    if (!position_ok(e.tip_position_root)) return bad("effectors.tip_position_root is not finite (or beyond 1 km)");
+    if (!is_unit_quaternion(e.head_rotation_root)) return bad("effectors.head_rotation_root is not a unit quaternion");
+    if (!is_unit_quaternion(e.hand_rotation_root)) return bad("effectors.hand_rotation_root is not a unit quaternion");
+    if (!position_ok(root.position_world)) return bad("root.position_world is not finite (or beyond 1 km)");
+    if (!is_unit_quaternion(root.rotation_world)) return bad("root.rotation_world is not a unit quaternion");
+    const SolverSettings& s = settings;
+    if (s.algorithm != Algorithm::fabrik && s.algorithm != Algorithm::ccd) return bad("settings.algorithm is unknown");
+    if (!(s.max_iterations >= 0 && s.max_iterations <= 1000))
+      return bad("settings.max_iterations is outside 0..1000 (0: the algorithm's default)");
+    if (!(std::isfinite(s.tolerance_m) && s.tolerance_m > 0.0f)) return bad("settings.tolerance_m must be > 0");
+    if (!(std::isfinite(s.tolerance_rad) && s.tolerance_rad > 0.0f)) return bad("settings.tolerance_rad must be > 0");
+    if (!(s.max_step_rad > 0.0f && s.max_step_rad <= kPi)) return bad("settings.max_step_rad is outside (0, pi]");
+    if (!(std::isfinite(s.head_weight) && std::isfinite(s.hand_weight) && s.head_weight >= 0.0f &&
+          s.hand_weight >= 0.0f && s.head_weight + s.hand_weight > 0.0f))
+      return bad("settings.head_weight / hand_weight must be >= 0 with a positive sum");
+    if (!(std::isfinite(s.chest_stiffness) && s.chest_stiffness >= 0.0f))
+      return bad("settings.chest_stiffness must be >= 0");
+    if (!(std::isfinite(s.orientation_weight) && s.orientation_weight >= 0.0f))
+      return bad("settings.orientation_weight must be >= 0");
+    if (!(std::isfinite(s.orientation_lever_m) && s.orientation_lever_m > 0.0f))
+      return bad("settings.orientation_lever_m must be > 0");
+    if (warm_start && !s.deterministic)
+      for (int j = 0; j < skeleton->joint_count; ++j)
+        if (!is_unit_quaternion(warm_start->local_rotation[static_cast<size_t>(j)]))
+          return bad("warm_start.local_rotation has a joint that is not a unit quaternion");
+    if (why) *why = "";
+    return true;
+  }
+
+  bool Run() const {
+    if (!Validate()) return false;
+    const Skeleton& s = *skeleton;
+    detail::Work w(s, settings);
+    const int max_iterations = settings.max_iterations > 0 ? settings.max_iterations
+                               : settings.algorithm == Algorithm::fabrik ? kFabrikIterations
+                                                                        : kCcdIterations;
+    const bool warm = warm_start && !settings.deterministic;
+    for (int j = 0; j < s.joint_count; ++j) {
+      const Eigen::Quaternionf start =
+          warm ? warm_start->local_rotation[static_cast<size_t>(j)].normalized() : Eigen::Quaternionf::Identity();
+      w.local[j] = clamp_to_limits(start, s.limits[j]);
+    }
+    w.reset_leaves();
+
+    detail::JointTargets t;
+    t.head_position = effectors.head_position_root;
+    t.head_rotation = (effectors.head_rotation_root * s.head_frame_in_joint.conjugate()).normalized();
+    t.hand_position = effectors.hand_position_root;
+    t.wrist_rotation = (effectors.hand_rotation_root * s.hand_frame_in_joint.conjugate()).normalized();
+    t.tip_position = effectors.tip_position_root;
+
+    // Finger, wrist pinned at the hand target.
+    const Chain& f = s.finger;
+    w.rot[s.wrist] = t.wrist_rotation;
+    w.pos[s.wrist] = t.hand_position;
+    w.chain_fk(f, 1);
+    for (int it = 0; it < max_iterations; ++it) {
+      if ((w.pos[s.tip] - t.tip_position).norm() <= 0.25f * settings.tolerance_m) break;
+      w.begin_iteration();
+      if (settings.algorithm == Algorithm::fabrik)
+        detail::fabrik_finger_iteration(w, t.tip_position);
+      else
+        detail::ccd_finger_iteration(w, t.tip_position);
+    }
+    t.wrist_position = t.hand_position + (t.tip_position - w.pos[s.tip]);
+
+    // Body, keeping the best pose seen.
+    w.fk();
+    bool converged = false;
+    float best = detail::cost(w, t, converged);
+    Eigen::Quaternionf best_local[kMaxJoints];
+    for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+    int iterations = 0;
+    int stalled = 0;
+    float previous = best;
+    while (!converged && iterations < max_iterations) {
+      w.begin_iteration();
+      if (settings.algorithm == Algorithm::fabrik)
+        detail::fabrik_body_iteration(w, t);
+      else
+        detail::ccd_body_iteration(w, t);
+      ++iterations;
+      bool now_converged = false;
+      const float c = detail::cost(w, t, now_converged);
+      if (c < best) {
+        best = c;
+        converged = now_converged;
+        for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+      }
+      // Stop once an iteration no longer gains a micrometre, three times running.
+      stalled = previous - c < 1e-6f ? stalled + 1 : 0;
+      previous = c;
+      if (stalled >= 3) break;
+    }
+    for (int j = 0; j < s.joint_count; ++j) w.local[j] = best_local[j];
+    w.fk();
+
+    SkeletonPose& out = *output;
+    for (int j = 0; j < s.joint_count; ++j) out.local_rotation[static_cast<size_t>(j)] = w.local[j];
+    forward_kinematics(s, root, out);
+    if (residual) {
+      *residual = detail::measure(w, t);
+      residual->iterations = iterations;
+      bool ok = false;
+      detail::cost(w, t, ok);
+      residual->converged = ok;
+    }
+    return true;
+  }
+};
+
+// Effectors given in the room, brought into the avatar's root frame.
+inline Effectors effectors_world_to_root(const Effectors& world, const RootTransform& root) {
+  Effectors r;
+  const Eigen::Quaternionf inv = root.rotation_world.conjugate();
+  r.head_position_root = root.point_to_root(world.head_position_root);
+  r.hand_position_root = root.point_to_root(world.hand_position_root);
+  r.tip_position_root = root.point_to_root(world.tip_position_root);
+  r.head_rotation_root = (inv * world.head_rotation_root).normalized();
+  r.hand_rotation_root = (inv * world.hand_rotation_root).normalized();
+  return r;
+}
+
+}  // namespace deixis::ik
