@@ -37,4 +37,4 @@ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPI
 cmake --build build-sanitize -j"$jobs"
 # The Python training tests do not run C++ code; they ran in the first pass.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -E '^training_'
+  ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -E '^(training_|weights_export_test)'
