@@ -53,6 +53,7 @@ struct HidDeviceInfo {
   int interface_number = -1;
 };
 
+/// Implementations are used from one thread at a time.
 class HidDevice {
  public:
   virtual ~HidDevice() = default;

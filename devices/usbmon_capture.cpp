@@ -1,5 +1,6 @@
 #include "usbmon_capture.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <unordered_map>
 

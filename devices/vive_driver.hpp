@@ -51,6 +51,7 @@ struct ViveDriverCounts {
   std::uint64_t clock_resets = 0;      ///< device clock jumps (device reset / re-opened): re-based
 };
 
+/// One driver per device, used from one thread (the one reading the device).
 class ViveDriver {
  public:
   /// Borrows `device`, which must outlive the driver.
