@@ -5,8 +5,9 @@
 // tracking space as the devices deliver it: right-handed, y up, -z forward,
 // metres. The retargeting model wants left-handed, y up, z forward, x right
 // (docs/model-and-features.md); the consumer converts once at that boundary
-// (features/convention.hpp), e.g. by negating z of positions and the x and y
-// components of quaternions. Nothing here converts.
+// with deixis::from_openxr / point_from_openxr (features/convention.hpp:
+// negate z of positions and the x and y components of quaternions).
+// Nothing here converts.
 #pragma once
 
 #include <array>
