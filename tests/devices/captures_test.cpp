@@ -127,6 +127,27 @@ TEST_CASE("Capture facts: configuration, IMU and light agree with the data") {
       for (const auto& p : c.light) unknown_sensor += channels.count(p.sensor) == 0;
       CHECK(unknown_sensor == 0);
 
+      // Lighthouse 1 pulses are of two kinds: sweeps (a few microseconds) and
+      // sync flashes, whose length codes three bits in 62.5 + 10.4 k us
+      // (3000-6500 ticks). A mis-decoded stream would spread lengths evenly.
+      // (In Lighthouse 2 captures, Lighthouse 1-format pulses are LH2 light
+      // read before the host switched the light mode: no flashes there.)
+      std::size_t lh1 = 0, lh2 = 0, sweeps = 0, flashes = 0;
+      for (const auto& p : c.light) {
+        if (p.channel != 255) {
+          ++lh2;
+          continue;
+        }
+        ++lh1;
+        sweeps += p.length_ticks < 1000;
+        flashes += p.length_ticks >= 2500 && p.length_ticks < 7000;
+      }
+      if (lh1 >= 50 && lh2 == 0) {
+        CHECK(static_cast<double>(sweeps + flashes) >= 0.95 * static_cast<double>(lh1));
+        CHECK(sweeps * 20 >= lh1);
+        CHECK(flashes * 20 >= lh1);
+      }
+
       // IMU: distinct samples, ticks advancing, 1 g at rest (median), and a
       // rate from the 48 MHz device clock that the host's clock confirms.
       REQUIRE(c.imu.size() > 100);
