@@ -26,11 +26,11 @@ void usage(std::FILE* out) {
                "       deixis devices replay CAPTURE [--json]\n"
                "  list     connected Lighthouse devices (ids, serials, models); --all: every HID device\n"
                "  record   raw input reports of any HID device to OUT (deixis raw HID recording);\n"
-               "           V and P in hex (0x28de or 28de) or decimal; stops after N s or on Ctrl-C\n"
-               "  replay   decode a usbmon pcap(.gz) capture, a raw recording or a libsurvive .rec log\n"
-               "           and print, per device,\n"
-               "           ids, serial, model, sensors, IMU samples / rate / median |accel|, button and\n"
-               "           light events; --json prints a JSON array\n");
+               "           V and P in hexadecimal as lsusb prints them (28de or 0x28de); stops after N s\n"
+               "           or on Ctrl-C\n"
+               "  replay   decode a usbmon pcap(.gz) capture, a raw recording or a libsurvive .rec\n"
+               "           log and print, per device, ids, serial, model, sensors, IMU samples /\n"
+               "           rate / median |accel|, button and light events; --json: a JSON array\n");
 }
 
 int bad_usage(const std::string& why) {
@@ -39,20 +39,14 @@ int bad_usage(const std::string& why) {
   return 2;
 }
 
+// USB ids are hexadecimal, as lsusb prints them; "0x" is optional.
 bool parse_id(const char* text, std::uint16_t& out) {
   if (!text || !*text) return false;
   const char* p = text;
-  int base = 10;
-  if (p[0] == '0' && (p[1] == 'x' || p[1] == 'X')) {
-    p += 2;
-    base = 16;
-  } else {
-    for (const char* q = p; *q; ++q)
-      if ((*q >= 'a' && *q <= 'f') || (*q >= 'A' && *q <= 'F')) base = 16;
-  }
+  if (p[0] == '0' && (p[1] == 'x' || p[1] == 'X')) p += 2;
   if (!*p) return false;
   char* end = nullptr;
-  const unsigned long v = std::strtoul(p, &end, base);
+  const unsigned long v = std::strtoul(p, &end, 16);
   if (*end != '\0' || v > 0xffff) return false;
   out = static_cast<std::uint16_t>(v);
   return true;
@@ -119,10 +113,10 @@ int run_record(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--vid") {
-      if (!parse_id(value("--vid"), vid)) return bad_usage("record: --vid needs a 16-bit id (hex or decimal)");
+      if (!parse_id(value("--vid"), vid)) return bad_usage("record: --vid needs a 16-bit hexadecimal id");
       have_vid = true;
     } else if (a == "--pid") {
-      if (!parse_id(value("--pid"), pid)) return bad_usage("record: --pid needs a 16-bit id (hex or decimal)");
+      if (!parse_id(value("--pid"), pid)) return bad_usage("record: --pid needs a 16-bit hexadecimal id");
       have_pid = true;
     } else if (a == "--serial") {
       const char* v = value("--serial");

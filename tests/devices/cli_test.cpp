@@ -45,6 +45,17 @@ TEST_CASE("deixis devices: usage errors exit 2 with a message") {
   CHECK(missing.status == 2);
   CHECK_THAT(missing.out, Catch::Contains("cannot open"));
   CHECK(run("devices --help").status == 0);
+  CHECK(run("devices record --vid 28de --pid 12345 out.bin").status == 2);  // more than 16 bits
+}
+
+TEST_CASE("deixis devices record: an absent device is reported, no file is left") {
+  const std::string out = (fs::temp_directory_path() / "deixis_devices_record_test.dxrec").string();
+  fs::remove(out);
+  const Run r = run("devices record --vid 28de --pid 2300 --serial NO-SUCH-SERIAL --seconds 1 " + out);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.out, Catch::Contains("no HID device 28de:2300"));
+  CHECK_FALSE(fs::exists(out));
+  CHECK_FALSE(fs::exists(out + ".tmp"));
 }
 
 TEST_CASE("deixis devices list works without devices") {
