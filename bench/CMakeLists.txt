@@ -1,6 +1,11 @@
 find_package(benchmark REQUIRED)
 # One benchmark program per source folder; see bench/README.md for figures.
 
+# Engine: window forward, Retargeter frame, input row (bench/README.md, "## Engine").
+add_executable(bench_engine bench_engine.cpp)
+target_link_libraries(bench_engine PRIVATE benchmark::benchmark benchmark::benchmark_main
+                      deixis::engine deixis::weights deixis_warnings)
+
 # Devices: report decoding, orientation update, TrackingFrame, capture replay (devices/README.md, "Performance").
 if(TARGET deixis_devices)
   add_executable(bench_devices bench_devices.cpp)

@@ -1,0 +1,168 @@
+#!/usr/bin/env bash
+# Engine benchmarks against the PyTorch model, in one run (bench/README.md, "## Engine").
+#
+#   bench/run_comparison.sh [--shared DIR] [--build-dir DIR] [--repetitions N] [--no-build] [--native]
+#
+#   --shared DIR      reference material (default: ../shared next to the repo); the official right
+#                     checkpoint there is exported to a temporary .bin for the C++ side and loaded
+#                     by the PyTorch side. Without it: C++ on seeded random weights, no PyTorch.
+#   --build-dir DIR   Release build to use (default: build-bench in the repo); configured and
+#                     built unless --no-build.
+#   --repetitions N   Google Benchmark repetitions of 0.1 s each (default 20); the PyTorch side
+#                     times 3000 single calls. Medians are the headline, minima the best case.
+#   --cpu N           core to pin both sides to (default 0).
+#   --native          also build DIR-native with -march=native and time it (an extra, labelled
+#                     figure: the project's own build does not use -march=native).
+#
+# Both sides are pinned to one core (taskset -c 0, when available). Nothing is downloaded;
+# the converted weights live in a temporary directory removed on exit.
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+shared="$repo/../shared"
+build="$repo/build-bench"
+reps=20
+cpu=0
+do_build=1
+native=0
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --shared) shared=$2; shift 2 ;;
+    --build-dir) build=$2; shift 2 ;;
+    --repetitions) reps=$2; shift 2 ;;
+    --cpu) cpu=$2; shift 2 ;;
+    --no-build) do_build=0; shift ;;
+    --native) native=1; shift ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    *) echo "run_comparison.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+
+py=/usr/bin/python3  # Debian's python3 with python3-torch, not a pyenv one
+[[ -x $py ]] || { echo "run_comparison.sh: $py not found (needs Debian's python3-torch)" >&2; exit 2; }
+pin=()
+if command -v taskset >/dev/null 2>&1; then pin=(taskset -c "$cpu"); fi
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+build_one() {  # dir, extra CXX flags
+  local dir=$1 flags=$2
+  if [[ $do_build == 1 ]]; then
+    cmake -S "$repo" -B "$dir" -DDEIXIS_WERROR=ON -DDEIXIS_BUILD_DEVICES=OFF -DCMAKE_BUILD_TYPE=Release \
+      ${flags:+-DCMAKE_CXX_FLAGS="$flags"} >"$tmp/cmake-$(basename "$dir").log" \
+      || { cat "$tmp/cmake-$(basename "$dir").log" >&2; exit 1; }
+    cmake --build "$dir" -j2 --target bench_engine >&2
+  fi
+  [[ -x $dir/bench/bench_engine ]] || { echo "run_comparison.sh: no $dir/bench/bench_engine" >&2; exit 1; }
+}
+
+build_one "$build" ""
+# GCC 12's AVX-512 headers trip -Wuninitialized on their own `__m512 __Y = __Y;`
+# (GCC bug 105593, fixed in GCC 13), so this extra build keeps those as warnings.
+[[ $native == 1 ]] && build_one "$build-native" "-march=native -Wno-error=uninitialized -Wno-error=maybe-uninitialized"
+
+pt="$shared/official/ismar2023-right.pt"
+ref="$shared/official/ismar2023-right.reference.json"
+weights="seeded random"
+if [[ -f $pt && -f $ref ]]; then
+  "$py" "$repo/weights/export.py" "$pt" --bin "$tmp/right.bin" >&2
+  export DEIXIS_BENCH_WEIGHTS="$tmp/right.bin"
+  weights="official right checkpoint (exported at run time)"
+else
+  unset DEIXIS_BENCH_WEIGHTS
+  echo "run_comparison.sh: $pt not found: C++ on seeded random weights, PyTorch baseline skipped" >&2
+fi
+
+run_cpp() {  # dir, output json
+  "${pin[@]}" "$1/bench/bench_engine" --benchmark_repetitions="$reps" --benchmark_min_time=0.1 \
+    --benchmark_display_aggregates_only=true \
+    --benchmark_out="$2" --benchmark_out_format=json >&2
+}
+
+echo "== $(date -u +%FT%TZ)  $(lscpu | sed -n 's/^Model name: *//p')  load: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+run_cpp "$build" "$tmp/cpp.json"
+if [[ -n ${DEIXIS_BENCH_WEIGHTS:-} ]]; then
+  "${pin[@]}" "$py" "$repo/bench/pytorch_baseline.py" "$pt" --reference "$ref" >"$tmp/torch.json"
+else
+  echo '{}' >"$tmp/torch.json"
+fi
+[[ $native == 1 ]] && run_cpp "$build-native" "$tmp/cpp-native.json"
+[[ -f $tmp/cpp-native.json ]] || echo '{}' >"$tmp/cpp-native.json"
+
+"$py" - "$tmp/cpp.json" "$tmp/torch.json" "$tmp/cpp-native.json" "$weights" "${pin[*]:-none}" <<'EOF'
+import json, statistics, sys
+cpp_path, torch_path, native_path, weights, pin = sys.argv[1:6]
+
+def per_rep(path):
+    """run_name -> (real-time means, cpu-time means) of each repetition, microseconds."""
+    try:
+        data = json.load(open(path))
+    except (OSError, ValueError):
+        return {}
+    out = {}
+    for b in data.get("benchmarks", []):
+        if b.get("run_type") == "iteration":
+            assert b["time_unit"] == "ns", b["time_unit"]
+            real, cpu = out.setdefault(b["run_name"], ([], []))
+            real.append(b["real_time"] / 1e3)
+            cpu.append(b["cpu_time"] / 1e3)
+    return out
+
+cpp, native = per_rep(cpp_path), per_rep(native_path)
+torch = json.load(open(torch_path))
+rows = []  # label, wall median, wall min, cpu median, note
+
+def cpp_row(label, name, src):
+    if name not in src:
+        return None
+    real, cpu = src[name]
+    r = (statistics.median(real), min(real), statistics.median(cpu))
+    rows.append((label,) + r + (f"max {max(real):.2f}; {len(real)} reps",))
+    return r
+
+fwd = cpp_row("C++ window forward (BM_WindowForward)", "BM_WindowForward", cpp)
+frame = cpp_row("C++ Retargeter frame (BM_RetargeterFrame)", "BM_RetargeterFrame", cpp)
+cpp_row("C++ features, one row (BM_Features)", "BM_Features", cpp)
+pt = None
+if "median_us" in torch:
+    v = torch["variants"][torch["variant"]]
+    pt = (torch["median_us"], v["min_us"], torch["cpu_median_us"])
+    rows.append(("PyTorch window forward, fastest variant",) + pt +
+                (f"{torch['variant']}; q1 {v['q1_us']:.1f}, q3 {v['q3_us']:.1f}; {torch['repetitions']} calls",))
+    for k, o in torch["variants"].items():
+        if k != torch["variant"]:
+            rows.append(("  PyTorch, " + k, o["median_us"], o["min_us"], o["cpu_median_us"], ""))
+nfwd = cpp_row("[-march=native build] C++ window forward", "BM_WindowForward", native)
+nframe = cpp_row("[-march=native build] C++ Retargeter frame", "BM_RetargeterFrame", native)
+cpp_row("[-march=native build] C++ features", "BM_Features", native)
+rows.append(("Paper's budget per frame", 3700.0, None, None, ""))
+ratios = []
+if pt:
+    for label, c, note in (("PyTorch / C++ window forward", fwd, "target >= 50x"),
+                           ("PyTorch / C++ Retargeter frame", frame, "target >= 50x"),
+                           ("PyTorch / [-march=native] window forward", nfwd, ""),
+                           ("PyTorch / [-march=native] Retargeter frame", nframe, "")):
+        if c:
+            ratios.append((label, pt[0] / c[0], pt[1] / c[1], pt[2] / c[2], note))
+    e = torch["variants"].get("eager_blend_weights")
+    if e and frame:
+        ratios.append(("eager PyTorch (official layout) / C++ frame", e["median_us"] / frame[0], e["min_us"] / frame[1],
+                       e["cpu_median_us"] / frame[2], "eager_blend_weights, not the fastest"))
+if frame:
+    ratios.append(("Budget 3.7 ms / C++ Retargeter frame", 3700 / frame[0], 3700 / frame[1], 3700 / frame[2],
+                   "target: frame <= 20 us"))
+
+def f(x, unit=""):
+    return "" if x is None else f"{x:.2f}{unit}" if not unit else f"{x:.1f}{unit}"
+
+w = max(len(r[0]) for r in rows + ratios)
+print(f"weights: {weights}; pinned: {pin}")
+print("wall = real time; C++: median / min over repetitions of each repetition's mean; PyTorch: median / min of "
+      "single calls; cpu = the process's (C++) or thread's (PyTorch) CPU time, median")
+print(f"{'microseconds':{w}}  {'wall med':>9}  {'wall min':>9}  {'cpu med':>9}  notes")
+for label, m, lo, c, note in rows:
+    print(f"{label:{w}}  {f(m):>9}  {f(lo):>9}  {f(c):>9}  {note}")
+for label, m, lo, c, note in ratios:
+    print(f"{label:{w}}  {f(m, 'x'):>9}  {f(lo, 'x'):>9}  {f(c, 'x'):>9}  {note}")
+EOF
