@@ -18,8 +18,9 @@ RawImuSample read_imu(ByteView p, std::size_t o, std::uint16_t time) {
 
 // Input flags "-----tmb": button byte, trigger byte, 4-byte trackpad, in that
 // order; all clear means a second-generation block (0xa1 + 7 bytes, Index).
-ParseError read_input(ByteView p, std::size_t& pos, std::uint8_t flags, WatchmanEvents& out) {
-  ButtonState b = out.button_count ? out.buttons[out.button_count - 1] : ButtonState{};
+// Fields an event does not carry keep their last reported value (`held`).
+ParseError read_input(ByteView p, std::size_t& pos, std::uint8_t flags, const ButtonState& held, WatchmanEvents& out) {
+  ButtonState b = out.button_count ? out.buttons[out.button_count - 1] : held;
   if (flags & 0x07) {
     if (flags & 0x01) {
       if (pos + 1 > p.size) return ParseError::truncated;
@@ -83,6 +84,7 @@ ParseError WatchmanDecoder::decode(ByteView r, WatchmanEvents& out) {
       if (first == ParseError::none) first = e;
     }
   }
+  if (out.button_count > 0) held_ = out.buttons[out.button_count - 1];
   if (first != ParseError::none) return fail(first);
   ++stats_.accepted;
   return ParseError::none;
@@ -129,7 +131,7 @@ ParseError WatchmanDecoder::decode_events(ByteView p, std::uint16_t time, Watchm
   while (pos < p.size && (p[pos] >> 5) == 0x7) {
     const std::uint8_t flags = p[pos++];
     if (flags & 0x10) {
-      const ParseError e = read_input(p, pos, flags & 0x07, out);
+      const ParseError e = read_input(p, pos, flags & 0x07, held_, out);
       if (e != ParseError::none) return e;
     } else {
       if (flags & 0x06) return ParseError::unknown_event;
@@ -165,7 +167,7 @@ ParseError WatchmanDecoder::decode_flags(ByteView p, std::uint16_t time, Watchma
   if (flags & 0x20) {
     if (pos + 1 > p.size) return ParseError::truncated;
     const std::uint8_t input_flags = p[pos++];
-    const ParseError e = read_input(p, pos, input_flags, out);
+    const ParseError e = read_input(p, pos, input_flags, held_, out);
     if (e != ParseError::none) return e;
   }
   const ByteView rest = p.sub(pos, p.size - pos);

@@ -73,6 +73,7 @@ class WatchmanDecoder {
   int evidence_for_other_ = 0;
   std::uint64_t grammar_switches_ = 0;
   WatchmanEvents scratch_{};
+  ButtonState held_{};  // last reported inputs: events carry only what changed
   ParseStats stats_{};
   std::uint64_t rejected_messages_ = 0;
 };

@@ -190,6 +190,13 @@ TEST_CASE("Watchman event grammar: IMU, buttons and battery events") {
   CHECK(ev.has_battery);
   CHECK(ev.battery == 0x64);
   CHECK(d.grammar() == WatchmanGrammar::events);
+  // A trigger-only event keeps the buttons held before.
+  Bytes trigger_only(1, 0xf4);
+  trigger_only.push_back(0x10);
+  REQUIRE(d.decode(view(report23(watchman_message(0x0101, trigger_only))), ev) == ParseError::none);
+  REQUIRE(ev.button_count == 1);
+  CHECK(ev.buttons[0].pressed == 0x04);
+  CHECK(ev.buttons[0].trigger == 0x10 << 7);
 }
 
 TEST_CASE("Watchman flag grammar and automatic grammar switch") {

@@ -1,6 +1,7 @@
 #pragma once
 // Builders for synthetic Vive reports, written from the layouts in
 // devices/README.md (not from any capture), for the parser tests.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -88,10 +89,11 @@ inline std::vector<Bytes> config_chunks(const Bytes& z, std::size_t per_chunk = 
 
 /// One 29-byte Watchman message: [time_hi, length, time_lo, payload] zero-padded.
 inline Bytes watchman_message(std::uint16_t time, const Bytes& payload) {
-  Bytes m{static_cast<std::uint8_t>(time >> 8), static_cast<std::uint8_t>(payload.size() + 1),
-          static_cast<std::uint8_t>(time)};
-  m.insert(m.end(), payload.begin(), payload.end());
-  m.resize(29, 0);
+  Bytes m(3 + payload.size() > 29 ? 3 + payload.size() : 29, 0);
+  m[0] = static_cast<std::uint8_t>(time >> 8);
+  m[1] = static_cast<std::uint8_t>(payload.size() + 1);
+  m[2] = static_cast<std::uint8_t>(time);
+  std::copy(payload.begin(), payload.end(), m.begin() + 3);
   return m;
 }
 
