@@ -97,28 +97,44 @@ inline Eigen::Vector3f two_bone_elbow(const Work& w, int base, int mid, int end,
     return v;
   };
   if (violation_at(0.0f) == 0.0f) return elbow_at(0.0f);
-  // Walk out from the hint both ways; then bisect back to the edge of the feasible
-  // arc, so that the elbow moves continuously as the targets do.
-  constexpr int kSteps = 8;  // 22.5 degrees apart
+  // Walk out from the hint both ways to the first feasible candidate, bisect back
+  // to the edge of the feasible arc, and take the nearer edge: the elbow then moves
+  // continuously as the targets do.
+  // Candidates 2.8, 5.6, 11.25, 22.5, 45, 67.5 ... 180 degrees out: fine near the
+  // hint (a feasible arc can be narrow), coarse further away.
+  constexpr int kCandidates = 11;
+  constexpr float kOut[kCandidates] = {kPi / 64, kPi / 32, kPi / 16, kPi / 8, 2 * kPi / 8, 3 * kPi / 8,
+                                       4 * kPi / 8, 5 * kPi / 8, 6 * kPi / 8, 7 * kPi / 8, kPi};
   float best_phi = 0.0f, best_violation = violation_at(0.0f);
-  for (int k = 1; k <= kSteps; ++k) {
-    for (float sign : {1.0f, -1.0f}) {
-      const float phi = sign * static_cast<float>(k) * (kPi / kSteps);
+  float edge[2] = {0.0f, 0.0f};
+  bool found[2] = {false, false};
+  for (int side_index = 0; side_index < 2; ++side_index) {
+    const float sign = side_index == 0 ? 1.0f : -1.0f;
+    for (int k = 0; k < kCandidates && !found[side_index]; ++k) {
+      const float phi = sign * kOut[k];
       const float v = violation_at(phi);
       if (v < best_violation) {
         best_violation = v;
         best_phi = phi;
       }
       if (v == 0.0f) {
-        float inside = phi, outside = sign * static_cast<float>(k - 1) * (kPi / kSteps);
-        for (int i = 0; i < 5; ++i) {
+        float inside = phi, outside = k == 0 ? 0.0f : sign * kOut[k - 1];
+        for (int i = 0; i < 6; ++i) {
           const float m = 0.5f * (inside + outside);
           (violation_at(m) == 0.0f ? inside : outside) = m;
         }
-        return elbow_at(inside);
+        edge[side_index] = inside;
+        found[side_index] = true;
       }
     }
   }
+  // Of the two edges, the one nearer where the elbow is now (continuity frame to
+  // frame under warm start).
+  const Eigen::Vector3f now = w.pos[mid] - centre;
+  const float phi_now = std::atan2(b.dot(now), a.dot(now));
+  auto gap = [&](float phi) { return std::abs(std::remainder(phi - phi_now, 2.0f * kPi)); };
+  if (found[0] && (!found[1] || gap(edge[0]) <= gap(edge[1]))) return elbow_at(edge[0]);
+  if (found[1]) return elbow_at(edge[1]);
   return elbow_at(best_phi);
 }
 

@@ -1,1 +1,6 @@
 # tests for ik/
+deixis_add_test(ik_skeleton_test SOURCES test_skeleton.cpp LIBS deixis::ik nlohmann_json::nlohmann_json)
+deixis_add_test(ik_solver_test SOURCES test_solver.cpp test_validate.cpp LIBS deixis::ik)
+deixis_add_test(ik_bvh_test SOURCES test_bvh.cpp LIBS deixis::ik)
+deixis_add_test(ik_no_alloc_test SOURCES test_no_alloc.cpp LIBS deixis::ik)
+target_compile_definitions(ik_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)

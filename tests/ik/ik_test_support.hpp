@@ -74,3 +74,60 @@ inline float largest_joint_change(const Skeleton& s, const SkeletonPose& a, cons
 }
 
 }  // namespace deixis::ik::test
+
+namespace deixis::ik::test {
+
+// A natural upper-body pose of the default skeleton: small spine motion, head
+// turned moderately, the right arm anywhere from hanging to raised forwards and
+// outwards, fingers slightly curled. Swing-twist degrees per joint (x, y, z).
+inline SkeletonPose natural_pose(const Skeleton& s, std::mt19937& rng) {
+  SkeletonPose pose;
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto set = [&](const char* name, Eigen::Vector3f lo, Eigen::Vector3f hi) {
+    const int j = s.find(name);
+    Eigen::Vector3f a;
+    for (int k = 0; k < 3; ++k) a[k] = deg_to_rad(lo[k] + (hi[k] - lo[k]) * u(rng));
+    pose.local_rotation[static_cast<size_t>(j)] = from_swing_twist_angles(a, s.limits[static_cast<size_t>(j)].twist_axis);
+  };
+  using V = Eigen::Vector3f;
+  for (const char* n : {"Hips", "Spine", "Spine1", "Spine2"}) set(n, V(-5, -8, -5), V(10, 8, 5));
+  set("Neck", V(-15, -25, -10), V(20, 25, 10));
+  set("Head", V(-20, -30, -10), V(20, 30, 10));
+  set("RightShoulder", V(-5, -15, -5), V(5, 5, 15));
+  set("RightArm", V(-120, -30, -10), V(0, 30, 70));
+  set("RightForeArm", V(-100, -50, -5), V(0, 50, 5));
+  set("RightHand", V(-30, -15, -20), V(30, 15, 20));
+  set("RightHandIndex1", V(-5, -3, -20), V(5, 3, 5));
+  set("RightHandIndex2", V(0, 0, -30), V(0, 0, 0));
+  set("RightHandIndex3", V(0, 0, -20), V(0, 0, 0));
+  forward_kinematics(s, RootTransform{}, pose);
+  return pose;
+}
+
+// Joint-space blend of two poses (slerp per joint), with forward kinematics.
+inline SkeletonPose blend(const Skeleton& s, const SkeletonPose& a, const SkeletonPose& b, float t) {
+  SkeletonPose m;
+  for (int j = 0; j < s.joint_count; ++j) {
+    const size_t k = static_cast<size_t>(j);
+    m.local_rotation[k] = a.local_rotation[k].slerp(t, b.local_rotation[k]);
+  }
+  forward_kinematics(s, RootTransform{}, m);
+  return m;
+}
+
+// Swing and twist of a local rotation computed independently of joint_limits.hpp:
+// the swing is the shortest turn taking the twist axis to where q puts it.
+inline Eigen::Vector3f independent_swing_twist(const Eigen::Quaternionf& q, int twist_axis) {
+  const Eigen::Vector3f e = Eigen::Vector3f::Unit(twist_axis);
+  const Eigen::Quaternionf swing = Eigen::Quaternionf::FromTwoVectors(e, q * e);
+  const Eigen::Quaternionf twist = swing.conjugate() * q;  // rotation about e
+  const Eigen::AngleAxisf sw(swing), tw(twist);
+  Eigen::Vector3f out = sw.axis() * sw.angle();
+  float t = tw.angle() * (tw.axis().dot(e) >= 0.0f ? 1.0f : -1.0f);
+  if (t > kPi) t -= 2.0f * kPi;
+  if (t < -kPi) t += 2.0f * kPi;
+  out[twist_axis] = t;
+  return out;
+}
+
+}  // namespace deixis::ik::test
