@@ -27,13 +27,13 @@ if ((${#missing[@]})); then
 fi
 
 echo "== release build (gcc)"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDEIXIS_WERROR="$werror" > /dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=ON -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_WERROR="$werror" > /dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure
 
 echo "== sanitizer build (clang, address + undefined, fuzzers)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DDEIXIS_SANITIZE=ON -DDEIXIS_FUZZ=ON -DDEIXIS_BUILD_BENCH=OFF -DDEIXIS_WERROR="$werror" > /dev/null
+  -DDEIXIS_SANITIZE=ON -DDEIXIS_FUZZ=ON -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=OFF -DDEIXIS_WERROR="$werror" > /dev/null
 cmake --build build-sanitize -j"$jobs"
 # The Python training tests do not run C++ code; they ran in the first pass.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

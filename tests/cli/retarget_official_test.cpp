@@ -19,15 +19,18 @@ using namespace deixis::testing;
 namespace {
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
-std::string exported_weights() {
-  static const std::string out = [] {
-    const std::string p = std::string(DEIXIS_BINARY_DIR) + "/tests/cli-official-right.bin";
-    const std::string cmd = std::string("\"") + DEIXIS_PYTHON + "\" \"" + DEIXIS_SOURCE_DIR + "/weights/export.py\" \"" +
-                            DEIXIS_SHARED_DIR + "/official/ismar2023-right.pt\" --bin \"" + p + "\"";
+std::string exported_weights(const std::string& hand = "right") {
+  const std::string p = std::string(DEIXIS_BINARY_DIR) + "/tests/cli-official-" + hand + ".bin";
+  const std::string cmd = std::string("\"") + DEIXIS_PYTHON + "\" \"" + DEIXIS_SOURCE_DIR + "/weights/export.py\" \"" +
+                          DEIXIS_SHARED_DIR + "/official/ismar2023-" + hand + ".pt\" --handedness " + hand +
+                          " --bin \"" + p + "\"";
+  static std::string done_right, done_left;
+  std::string& done = hand == "right" ? done_right : done_left;
+  if (done.empty()) {
     REQUIRE(std::system(cmd.c_str()) == 0);
-    return p;
-  }();
-  return out;
+    done = p;
+  }
+  return p;
 }
 
 struct Errors {
@@ -36,19 +39,23 @@ struct Errors {
 };
 
 // Runs a session through the CLI and measures the avatar at each completion state.
+// `left`: the user performs with the left hand, through `model` ("right":
+// mirrored through the right-handed model; "left": the left-handed model as is).
 Errors measure(const std::vector<DeicticAct>& acts, float user_height, const RootFrame& avatar_root,
-               const std::string& tag) {
+               const std::string& tag, bool left = false, const std::string& model = "right") {
   RootFrame user_root;
   user_root.origin_world = Eigen::Vector3f(-1.0f, 1.6f * user_height / 1.7f, 3.0f);
   user_root.yaw = -0.6f;
-  const auto frames = synthetic_session(acts, user_root, avatar_root, user_height / 1.7f);
+  auto frames = synthetic_session(acts, user_root, avatar_root, user_height / 1.7f);
+  if (left) frames = mirrored_session(frames, user_root, avatar_root);
   const std::string in = std::string(DEIXIS_BINARY_DIR) + "/tests/cli-official-" + tag + ".csv";
   write_session_csv(in, frames);
   char args[64];
   std::snprintf(args, sizeof args, "--user-height %.3f --avatar-root %.3f,%.3f,%.3f,%.3f", user_height,
                 avatar_root.origin_world.x(), avatar_root.origin_world.y(), avatar_root.origin_world.z(),
                 avatar_root.yaw * kDeg);
-  const CliResult r = run_deixis("retarget --weights \"" + exported_weights() + "\" " + args + " --out \"" + in +
+  const CliResult r = run_deixis("retarget --weights \"" + exported_weights(model) + "\" " + args +
+                                     (left ? " --handedness left" : "") + " --out \"" + in +
                                      ".out\" \"" + in + "\"",
                                  tag);
   INFO(r.err);
@@ -127,5 +134,31 @@ TEST_CASE("touching: the avatar's fingertip reaches its own target", "[cli][offi
                       << " cm over " << e.n << " completion states");
     CHECK(e.mean_distance < 0.06);
     CHECK(e.max_distance < 0.10);
+  }
+}
+
+TEST_CASE("left-handed users: mirrored through the right-handed model, or the left-handed model as is",
+          "[cli][official]") {
+  RootFrame avatar;
+  avatar.origin_world = Eigen::Vector3f(1.0f, 1.6f, 1.0f);
+  avatar.yaw = 0.5f;
+  for (const std::string model : {"right", "left"}) {
+    const Errors p = measure(grid(false), 1.72f, avatar, "left-point-" + model, true, model);
+    const Errors t = measure(grid(true), 1.72f, avatar, "left-touch-" + model, true, model);
+    WARN("left hand through the " << model << "-handed model: pointing mean " << p.mean_angle << " deg (HE "
+                                  << p.mean_he << ", VE " << p.mean_ve << "), worst " << p.max_angle
+                                  << "; touching mean " << 100 * t.mean_distance << " cm, worst "
+                                  << 100 * t.max_distance);
+    if (model == "right") {
+      // Mirroring through the right-handed model is as good as a right-handed user.
+      CHECK(p.mean_angle < 5.0);
+      CHECK(t.mean_distance < 0.06);
+    } else {
+      // The official left-handed checkpoint, used as is, is less accurate on
+      // these (mirror-exact) takes: about 9 degrees. Bound it so a regression
+      // (a mirrored sign, the wrong hand) still fails, at tens of degrees.
+      CHECK(p.mean_angle < 12.0);
+      CHECK(t.mean_distance < 0.08);
+    }
   }
 }

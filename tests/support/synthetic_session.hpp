@@ -112,4 +112,31 @@ inline std::vector<SyntheticFrame> synthetic_session(const std::vector<DeicticAc
   return frames;
 }
 
+/// The same session performed with the left hand: every pose and target
+/// mirrored about its person's sagittal plane.
+inline std::vector<SyntheticFrame> mirrored_session(std::vector<SyntheticFrame> frames, const RootFrame& user_root,
+                                                    const RootFrame& avatar_root) {
+  const auto point = [](const RootFrame& r, const Eigen::Vector3f& p) {
+    Eigen::Vector3f q = r.point_to_root(p);
+    q.x() = -q.x();
+    return r.point_to_world(q);
+  };
+  const auto rotation = [](const RootFrame& r, const Eigen::Quaternionf& q) {
+    Eigen::Matrix3f m = r.rotation_to_root(q.toRotationMatrix());
+    m.row(0) = -m.row(0);
+    m.col(0) = -m.col(0);
+    return Eigen::Quaternionf(r.rotation_to_world(m));
+  };
+  for (SyntheticFrame& f : frames) {
+    f.user.head_position = point(user_root, f.user.head_position);
+    f.user.head_rotation = rotation(user_root, f.user.head_rotation);
+    f.user.hand_position = point(user_root, f.user.hand_position);
+    f.user.hand_rotation = rotation(user_root, f.user.hand_rotation);
+    f.user.fingertip_position = point(user_root, f.user.fingertip_position);
+    f.user_target_world = point(user_root, f.user_target_world);
+    f.avatar_target_world = point(avatar_root, f.avatar_target_world);
+  }
+  return frames;
+}
+
 }  // namespace deixis::testing
