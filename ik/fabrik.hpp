@@ -78,7 +78,7 @@ inline Eigen::Vector3f two_bone_elbow(const Work& w, int base, int mid, int end,
   const Eigen::Vector3f rest_bone = s.offset_parent[mid] / l1;
   const float sense = Eigen::Vector3f::Unit(t).dot(rest_bone) >= 0.0f ? 1.0f : -1.0f;
   const Eigen::Quaternionf to_parent = w.parent_rot(base).conjugate();
-  const float margin = deg_to_rad(5.0f);
+  const float margin = deg_to_rad(2.0f);
   auto elbow_at = [&](float phi) { return Eigen::Vector3f(centre + radius * (std::cos(phi) * a + std::sin(phi) * b)); };
   auto violation_at = [&](float phi) {
     const Eigen::Vector3f elbow = elbow_at(phi);

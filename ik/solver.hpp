@@ -105,13 +105,16 @@ struct IkJob {
     w.rot[s.wrist] = t.wrist_rotation;
     w.pos[s.wrist] = t.hand_position;
     w.chain_fk(f, 1);
-    for (int it = 0; it < max_iterations; ++it) {
-      if ((w.pos[s.tip] - t.tip_position).norm() <= 0.25f * settings.tolerance_m) break;
+    float finger_error = (w.pos[s.tip] - t.tip_position).norm();
+    for (int it = 0; it < max_iterations && finger_error > 0.25f * settings.tolerance_m; ++it) {
       w.begin_iteration();
       if (settings.algorithm == Algorithm::fabrik)
         detail::fabrik_finger_iteration(w, t.tip_position);
       else
         detail::ccd_finger_iteration(w, t.tip_position);
+      const float e = (w.pos[s.tip] - t.tip_position).norm();
+      if (finger_error - e < 1e-7f) break;  // out of reach or at a limit: no more to gain
+      finger_error = e;
     }
     t.wrist_position = t.hand_position + (t.tip_position - w.pos[s.tip]);
 

@@ -92,6 +92,8 @@ struct Work {
   void swivel_for_hinge(int j, const Eigen::Vector3f& goal) {
     const int p = s.parent[j];
     if (p < 0 || s.child_count[p] != 1 || s.hinge_bend[j].isZero()) return;
+    const int tp = s.limits[p].twist_axis;
+    if (s.limits[p].max_rad[tp] - s.limits[p].min_rad[tp] < 0.2f) return;  // parent can hardly twist
     const Eigen::Vector3f axis = (pos[j] - pos[p]).normalized();
     const Eigen::Vector3f bend = rot[p] * s.hinge_bend[j];
     const Eigen::Vector3f want = goal - pos[j];
