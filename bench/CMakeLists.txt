@@ -12,3 +12,7 @@ if(TARGET deixis_devices)
   target_link_libraries(bench_devices PRIVATE benchmark::benchmark deixis_devices deixis_warnings)
   target_compile_definitions(bench_devices PRIVATE DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}")
 endif()
+
+# IK: one FABRIK / CCD solve, warm (pointing sweep) and cold (bench/README.md, "## IK").
+add_executable(bench_ik bench_ik.cpp)
+target_link_libraries(bench_ik PRIVATE benchmark::benchmark deixis::ik deixis_warnings)
