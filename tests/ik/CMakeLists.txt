@@ -4,3 +4,4 @@ deixis_add_test(ik_solver_test SOURCES test_solver.cpp test_validate.cpp LIBS de
 deixis_add_test(ik_bvh_test SOURCES test_bvh.cpp LIBS deixis::ik)
 deixis_add_test(ik_no_alloc_test SOURCES test_no_alloc.cpp LIBS deixis::ik)
 target_compile_definitions(ik_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+deixis_add_test(ik_official_outputs_test SOURCES test_official_outputs.cpp LIBS deixis::ik nlohmann_json::nlohmann_json)
