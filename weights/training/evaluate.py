@@ -12,6 +12,7 @@ official checkpoint is converted to a temporary file at run time with
 weights/export.py and never stored.
 """
 import argparse
+import copy
 import csv
 import datetime
 import glob
@@ -29,27 +30,48 @@ from metrics import aim_straight_tip, pointing_errors, touching_error_cm
 from model import make_model
 from rollout import retarget
 from session_csv import AVATAR_ROOT, USER_ROOT, write_session
-from takes import completion_frames, read_take
+from takes import STATES, completion_frames, read_take
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, '..', '..'))
 
 
-def avatar_target_track(user, partner):
-    """Partner's target(s), moving with the user's own transition fraction."""
-    a = [float(v) for v in partner.extra['targets'].split()]
-    b = [float(v) for v in user.extra['targets'].split()]
-    pa = np.array(a).reshape(-1, 3)
-    if len(pa) == 1:
-        return np.repeat(pa, user.n_frames, axis=0)
-    ub = np.array(b).reshape(-1, 3)
-    span = ub[1] - ub[0]
-    frac = np.clip((user.target - ub[0]) @ span / (span @ span), 0.0, 1.0)
-    return pa[0] + frac[:, None] * (pa[1] - pa[0])
+GLIDE_FRAMES = 15   # the engine's target transition (engine/target_transition.hpp)
+
+
+def stepped_targets(take, targets):
+    """Targets as an application requests them: the new one from the Transition on."""
+    track = np.repeat(targets[:1], take.n_frames, axis=0)
+    if len(targets) == 2:
+        switch = int(np.argmax(take.state == STATES.index('Transition')))
+        track[switch:] = targets[1]
+    return track
+
+
+def glided(track):
+    """What the engine makes of a stepped track: 15 frames linear from old to new."""
+    out = track.copy()
+    for k in range(1, len(track)):
+        if np.linalg.norm(track[k] - track[k - 1]) > 0.05:
+            for j in range(GLIDE_FRAMES):
+                if k + j < len(track):
+                    a = (j + 1) / GLIDE_FRAMES
+                    out[k + j] = track[k - 1] + a * (track[k] - track[k - 1])
+    return out
+
+
+def with_target(take, target):
+    t = copy.copy(take)
+    t.target = target
+    return t
 
 
 def make_cases(folder):
-    """[(person, take, avatar target track)], partner = next take with other targets."""
+    """[(person, take, avatar target track)], partner = next take with other targets.
+
+    The take's target and the avatar's are stepped (see stepped_targets): the
+    C++ path glides them itself; the PyTorch rollouts get the same glide.
+    """
     cases = []
     for person_dir in sorted(glob.glob(os.path.join(folder, '*'))):
         takes = [read_take(f) for f in sorted(glob.glob(os.path.join(person_dir, '*.csv')))]
@@ -63,7 +85,9 @@ def make_cases(folder):
                     partner = group[(i + k) % len(group)]
                     if partner.extra['targets'] != t.extra['targets']:
                         break
-                cases.append((t.person, t, avatar_target_track(t, partner)))
+                targets = lambda x: np.array([float(v) for v in x.extra['targets'].split()]).reshape(-1, 3)
+                cases.append((t.person, with_target(t, stepped_targets(t, targets(t))),
+                               stepped_targets(t, targets(partner))))
     return cases
 
 
@@ -94,7 +118,8 @@ def cli_outputs(cli, weights, cases, workdir, label):
 def torch_outputs(state_dict_path, kind, cases):
     model = make_model(kind)
     model.load_state_dict(torch.load(state_dict_path, map_location='cpu'))
-    return retarget(model, [c[1] for c in cases], [c[2] for c in cases], [c[1].height_m for c in cases])
+    users = [with_target(c[1], glided(c[1].target)) for c in cases]
+    return retarget(model, users, [glided(c[2]) for c in cases], [c[1].height_m for c in cases])
 
 
 def errors_from_outputs(cases, outputs):
@@ -103,7 +128,7 @@ def errors_from_outputs(cases, outputs):
     for (person, take, av_t), y in zip(cases, outputs):
         for f in completion_frames(take):
             head, tip = y[f, 6:9], tip_from_output(y[f])
-            res.append(_error_row(person, take.touching, head, tip, av_t[f]))
+            res.append(_error_row(person, take.touching, head, tip, glided(av_t)[f]))
     return res
 
 

@@ -61,7 +61,10 @@ class Trainer:
         self.model = make_model(args.model)
         self.d_short = TemporalDiscriminator(kernel=2)
         self.d_long = TemporalDiscriminator(kernel=10)
-        opt = lambda params: torch.optim.SGD(params, lr=args.lr, momentum=0.8)
+        if args.optimizer == 'sgd':
+            opt = lambda params: torch.optim.SGD(params, lr=args.lr, momentum=0.8)
+        else:
+            opt = lambda params: torch.optim.Adam(params, lr=args.lr)
         self.opt_g = opt(self.model.parameters())
         self.opt_d = opt(list(self.d_short.parameters()) + list(self.d_long.parameters()))
         self.epoch = 0
@@ -143,6 +146,8 @@ def main(argv=None):
     p.add_argument('--hard-pairs', type=int, default=60, help='two-target pairs drawn per epoch')
     p.add_argument('--batch', type=int, default=32)
     p.add_argument('--lr', type=float, default=1e-3)
+    p.add_argument('--optimizer', choices=['sgd', 'adam'], default='sgd',
+                   help="sgd: the paper's (momentum 0.8); adam: a documented deviation")
     p.add_argument('--budget-min', type=float, default=60.0, help='stop after this many minutes')
     p.add_argument('--threads', type=int, default=1)
     p.add_argument('--resume', action='store_true', help='continue from OUT/checkpoint.pt')

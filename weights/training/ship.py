@@ -1,0 +1,103 @@
+"""Ships a trained model: JSON and binary weights, the embedded header, provenance.
+
+    ship.py TRAIN_OUT [--weights-dir weights]
+
+Reads TRAIN_OUT/model.pt and TRAIN_OUT/training.json (written by train.py),
+runs weights/export.py and weights/embed.py, and writes
+deixis-default.provenance.json: how the model was made (command, seed, data,
+duration, final losses).
+"""
+import argparse
+import datetime
+import hashlib
+import json
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+WEIGHTS = os.path.dirname(HERE)
+
+
+def train_command(args):
+    flags = ['--takes', args['takes'], '--out', args['out'], '--model', args['model'],
+             '--seed', str(args['seed']), '--lr', repr(args['lr']), '--budget-min', repr(args['budget_min']),
+             '--epochs-easy', str(args['epochs_easy']), '--epochs-hard', str(args['epochs_hard']),
+             '--easy-pairs', str(args['easy_pairs']), '--hard-pairs', str(args['hard_pairs']),
+             '--batch', str(args['batch']), '--threads', str(args['threads']),
+             '--optimizer', args.get('optimizer', 'sgd')]
+    return '/usr/bin/python3 weights/training/train.py ' + ' '.join(flags)
+
+
+def run(cmd):
+    print('+', ' '.join(cmd), flush=True)
+    subprocess.run(cmd, check=True)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('train_out')
+    p.add_argument('--weights-dir', default=WEIGHTS)
+    p.add_argument('--data-seed', type=int, default=1, help='seed given to generator.py')
+    a = p.parse_args(argv)
+    with open(os.path.join(a.train_out, 'training.json')) as f:
+        info = json.load(f)
+    if info['model'] != 'moe':
+        raise SystemExit(f"{a.train_out} holds a {info['model']} model; only the MoE model ships")
+    base = os.path.join(a.weights_dir, 'deixis-default')
+    about = (f"deixis default model: trained by weights/training/train.py on generated takes "
+             f"(seed {info['args']['seed']}), {info['epochs_done']} epochs, "
+             f"{info['train_seconds'] / 60:.1f} min")
+    run([sys.executable, os.path.join(WEIGHTS, 'export.py'), os.path.join(a.train_out, 'model.pt'),
+         '--json', base + '.json', '--bin', base + '.bin', '--handedness', 'right', '--about', about])
+    run([sys.executable, os.path.join(WEIGHTS, 'embed.py'), base + '.bin',
+         os.path.join(a.weights_dir, 'default_weights_data.hpp')])
+    with open(base + '.bin', 'rb') as f:
+        digest = hashlib.sha256(f.read()).hexdigest()
+    hard_epochs = info['epochs_done'] - info['args']['epochs_easy']
+    prov = {
+        'model': 'deixis-default (right-handed)',
+        'made': datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ'),
+        'data': {
+            'command': f'/usr/bin/python3 weights/training/generator.py --out out/takes --seed {a.data_seed}',
+            'seed': a.data_seed,
+            'takes': info['takes'],
+            'what': 'generated takes of the 170 cm training person (generator.py, TRAINING_STYLE): '
+                    'single-target grids twice, every ordered two-target pair once',
+        },
+        'training': {
+            'command': train_command(info['args']),
+            'seed': info['args']['seed'],
+            'epochs_done': info['epochs_done'],
+            'epochs_easy': info['args']['epochs_easy'],
+            'stopped_by_budget': info['stopped_by_budget'],
+            'reproduce_exactly': (train_command(dict(info['args'], epochs_hard=max(hard_epochs, 0),
+                                                     budget_min=1e9))
+                                  if info['stopped_by_budget'] else train_command(info['args'])),
+            'train_seconds': info['train_seconds'],
+            'final_losses': info['final_losses'],
+            'recipe': 'paper section 4.3: curriculum, L1 over 10 teacher-forced output frames, '
+                      'LSGAN short (k=2) + long (k=10) discriminators at 0.5, SGD momentum 0.8, '
+                      'batch 32, lr decay 0.999 per epoch',
+            'deviation': f"initial learning rate {info['args']['lr']:g} instead of the paper's 1e-3 "
+                         '(1e-3 does not converge within the time budget; see weights/README.md)',
+            'torch': info['torch'],
+            'threads': info['args']['threads'],
+        },
+        'export': {
+            'json': os.path.basename(base + '.json'),
+            'bin': os.path.basename(base + '.bin'),
+            'bin_sha256': digest,
+            'header': 'default_weights_data.hpp (weights/embed.py of the .bin)',
+        },
+    }
+    tmp = base + '.provenance.json.tmp'
+    with open(tmp, 'w') as f:
+        json.dump(prov, f, indent=2)
+        f.write('\n')
+    os.replace(tmp, base + '.provenance.json')
+    print(f'wrote {base}.json, .bin, .provenance.json and default_weights_data.hpp')
+
+
+if __name__ == '__main__':
+    sys.exit(main())
