@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 
 #include "rotation_math.hpp"
 
@@ -21,6 +22,15 @@ struct JointLimits {
   Eigen::Vector3f min_rad = Eigen::Vector3f::Constant(-kPi);
   Eigen::Vector3f max_rad = Eigen::Vector3f::Constant(kPi);
   int twist_axis = 1;
+  // cos(m / 2) for m the smallest |bound|: a rotation of angle <= m is inside
+  // (swing and twist angles never exceed the total angle), so clamping can skip
+  // the decomposition. Set by update_fast_check(); > 1 disables the shortcut.
+  float inside_cos_half = 2.0f;
+
+  void update_fast_check() {
+    const float m = std::min(min_rad.cwiseAbs().minCoeff(), max_rad.cwiseAbs().minCoeff());
+    inside_cos_half = m > 1e-4f ? std::cos(0.5f * m) : 2.0f;
+  }
 };
 
 // (swing rotation vector with its twist-axis component replaced by the twist angle).
@@ -42,6 +52,7 @@ inline Eigen::Quaternionf from_swing_twist_angles(const Eigen::Vector3f& a, int 
 
 // Nearest rotation inside the ranges, clamping swing components and twist angle.
 inline Eigen::Quaternionf clamp_to_limits(const Eigen::Quaternionf& local, const JointLimits& limits) {
+  if (std::abs(local.w()) >= limits.inside_cos_half * local.norm()) return canonical(local);
   const Eigen::Vector3f a = swing_twist_angles(local, limits.twist_axis);
   const Eigen::Vector3f c = a.cwiseMax(limits.min_rad).cwiseMin(limits.max_rad);
   if (c == a) return canonical(local);
@@ -62,6 +73,7 @@ inline JointLimits mirrored_x(const JointLimits& l) {
   m.min_rad = Eigen::Vector3f(l.min_rad.x(), -l.max_rad.y(), -l.max_rad.z());
   m.max_rad = Eigen::Vector3f(l.max_rad.x(), -l.min_rad.y(), -l.min_rad.z());
   m.twist_axis = l.twist_axis;
+  m.update_fast_check();
   return m;
 }
 

@@ -199,6 +199,7 @@ inline bool build_skeleton(const SkeletonDesc& desc, const std::string& source, 
     }
     out.limits[s].min_rad = j.limit_min_deg * (kPi / 180.0f);
     out.limits[s].max_rad = j.limit_max_deg * (kPi / 180.0f);
+    out.limits[s].update_fast_check();
   }
   int only_child[kMaxJoints];
   for (int s = 0; s < n; ++s) {
