@@ -26,7 +26,7 @@ def train_command(args):
              '--easy-pairs', str(args['easy_pairs']), '--hard-pairs', str(args['hard_pairs']),
              '--batch', str(args['batch']), '--threads', str(args['threads']),
              '--optimizer', args.get('optimizer', 'sgd')]
-    return '/usr/bin/python3 weights/training/train.py ' + ' '.join(flags)
+    return 'cd weights/training && /usr/bin/python3 train.py ' + ' '.join(flags)
 
 
 def run(cmd):
@@ -59,7 +59,7 @@ def main(argv=None):
         'model': 'deixis-default (right-handed)',
         'made': datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ'),
         'data': {
-            'command': f'/usr/bin/python3 weights/training/generator.py --out out/takes --seed {a.data_seed}',
+            'command': f'cd weights/training && /usr/bin/python3 generator.py --out ../../out/takes --seed {a.data_seed}',
             'seed': a.data_seed,
             'takes': info['takes'],
             'what': 'generated takes of the 170 cm training person (generator.py, TRAINING_STYLE): '
