@@ -11,14 +11,14 @@ inline void elu_in_place(Eigen::ArrayBase<Derived>& x) noexcept {
 }
 
 /// Softmax of each column, with the column maximum subtracted first so that
-/// large logits cannot overflow.
-template <typename Derived>
-inline void softmax_columns_in_place(Eigen::MatrixBase<Derived>& m) noexcept {
-  for (Eigen::Index c = 0; c < m.cols(); ++c) {
-    auto col = m.col(c);
-    col.array() = (col.array() - col.maxCoeff()).exp();
-    col /= col.sum();
-  }
+/// large logits cannot overflow. One exp over the whole matrix.
+template <int R, int C>
+inline void softmax_columns_in_place(Eigen::Matrix<float, R, C>& m) noexcept {
+  const Eigen::Matrix<float, 1, C> column_max = m.colwise().maxCoeff();
+  m.rowwise() -= column_max;
+  m = m.array().exp().matrix();
+  const Eigen::Array<float, 1, C> inverse_sum = m.colwise().sum().array().inverse();
+  m.array().rowwise() *= inverse_sum;
 }
 
 }  // namespace deixis

@@ -8,6 +8,7 @@
 
 #include "activations.hpp"
 #include "architecture.hpp"
+#include "dense.hpp"
 
 namespace deixis {
 
@@ -43,10 +44,12 @@ template <int T, int In, int Out>
 inline void expert_layer(const ExpertLayerWeights<In, Out>& layer, const Eigen::Matrix<float, In, T>& x,
                          const Eigen::Matrix<float, kExperts, T>& gate, Eigen::Matrix<float, Out, T>& y,
                          ExpertLayerScratch<T, Out>& s) noexcept {
-  s.products.noalias() = layer.weight_stacked * x;
-  y.noalias() = layer.bias * gate;
-  for (int e = 0; e < kExperts; ++e) {
-    y.array() += s.products.template middleRows<Out>(e * Out).array().rowwise() * gate.row(e).array();
+  for (int t = 0; t < T; ++t) {
+    mat_vec(layer.weight_stacked, x.col(t), s.products.col(t));
+    auto yt = y.col(t);
+    yt = layer.bias.col(0) * gate(0, t);
+    for (int e = 1; e < kExperts; ++e) yt += layer.bias.col(e) * gate(e, t);
+    for (int e = 0; e < kExperts; ++e) yt += s.products.col(t).template segment<Out>(e * Out) * gate(e, t);
   }
 }
 

@@ -12,17 +12,18 @@ namespace deixis {
 
 using GatingWeights = Gru2Weights<kTargetInputs, kGatingHidden>;
 
-template <int T>
+template <int T, int B = 1>
 struct GatingScratch {
-  Gru2Scratch<T, kGatingHidden> gru;
+  Gru2Scratch<T, kGatingHidden, B> gru;
 };
 
-/// targets: theta, phi, d per frame (3 x T, oldest first); gate: 6 x T.
-template <int T>
-inline void gating_network(const GatingWeights& w, const Eigen::Matrix<float, kTargetInputs, T>& targets,
-                           Eigen::Matrix<float, kExperts, T>& gate, GatingScratch<T>& s) noexcept {
+/// targets: theta, phi, d per frame of B windows side by side (3 x BT,
+/// oldest first in each); gate: 6 x BT, each window run from a zero state.
+template <int T, int B = 1>
+inline void gating_network(const GatingWeights& w, const Eigen::Matrix<float, kTargetInputs, B * T>& targets,
+                           Eigen::Matrix<float, kExperts, B * T>& gate, GatingScratch<T, B>& s) noexcept {
   static_assert(kGatingHidden == kExperts, "the gating GRU's width is the number of experts");
-  gru2_sequence<T, kTargetInputs, kGatingHidden>(w, targets, gate, s.gru);
+  gru2_sequence<T, kTargetInputs, kGatingHidden, B>(w, targets, gate, s.gru);
   softmax_columns_in_place(gate);
 }
 

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "architecture.hpp"
+#include "dense.hpp"
 
 namespace deixis {
 
@@ -22,37 +23,38 @@ struct GruLayerWeights {
   Eigen::Matrix<float, 3 * H, 1> bias_hh;
 };
 
-/// Scratch for one layer over a T-frame sequence; owned by the caller so the
-/// per-frame path never allocates.
-template <int T, int H>
+/// Scratch for one layer over B sequences of T frames; owned by the caller
+/// so the per-frame path never allocates.
+template <int T, int H, int B = 1>
 struct GruScratch {
-  Eigen::Matrix<float, 3 * H, T> input_gates;
-  Eigen::Matrix<float, 3 * H, 1> hidden_gates;
-  Eigen::Matrix<float, H, 1> h;
+  Eigen::Matrix<float, 3 * H, B * T> input_gates;
+  Eigen::Matrix<float, 3 * H, B> hidden_gates;
+  Eigen::Matrix<float, H, B> h;
 };
 
-/// Runs one layer over a sequence from a zero state. Frames are columns:
-/// x is In x T, the hidden states come out as H x T.
-template <int T, int In, int H>
-inline void gru_layer_sequence(const GruLayerWeights<In, H>& w, const Eigen::Matrix<float, In, T>& x,
-                               Eigen::Matrix<float, H, T>& h_out, GruScratch<T, H>& s) noexcept {
-  // The input projections of all frames at once; only W_hh h is sequential.
-  s.input_gates.noalias() = w.weight_ih * x;
-  s.input_gates.colwise() += w.bias_ih;
+/// Runs one layer over B independent sequences from a zero state. Frames are
+/// columns; sequence b's frame t is column b*T + t of x (In x BT) and of
+/// h_out (H x BT). Stepping the sequences together shares the loop.
+template <int T, int In, int H, int B = 1>
+inline void gru_layer_sequence(const GruLayerWeights<In, H>& w, const Eigen::Matrix<float, In, B * T>& x,
+                               Eigen::Matrix<float, H, B * T>& h_out, GruScratch<T, H, B>& s) noexcept {
+  // The input projections of all frames first; only W_hh h is sequential.
+  for (int c = 0; c < B * T; ++c) mat_vec_bias(w.weight_ih, x.col(c), w.bias_ih, s.input_gates.col(c));
   s.h.setZero();
   for (int t = 0; t < T; ++t) {
-    s.hidden_gates.noalias() = w.weight_hh * s.h;
-    s.hidden_gates += w.bias_hh;
-    const auto gi = s.input_gates.col(t);
-    const Eigen::Array<float, H, 1> r =
-        (gi.template segment<H>(0) + s.hidden_gates.template segment<H>(0)).array().logistic();
-    const Eigen::Array<float, H, 1> z =
-        (gi.template segment<H>(H) + s.hidden_gates.template segment<H>(H)).array().logistic();
-    const Eigen::Array<float, H, 1> n =
-        (gi.template segment<H>(2 * H).array() + r * s.hidden_gates.template segment<H>(2 * H).array())
-            .tanh();
-    s.h.array() = (1.0f - z) * n + z * s.h.array();
-    h_out.col(t) = s.h;
+    for (int b = 0; b < B; ++b) {
+      mat_vec_bias(w.weight_hh, s.h.col(b), w.bias_hh, s.hidden_gates.col(b));
+      const auto gi = s.input_gates.col(b * T + t);
+      const auto gh = s.hidden_gates.col(b);
+      const Eigen::Array<float, H, 1> r =
+          (gi.template segment<H>(0) + gh.template segment<H>(0)).array().logistic();
+      const Eigen::Array<float, H, 1> z =
+          (gi.template segment<H>(H) + gh.template segment<H>(H)).array().logistic();
+      const Eigen::Array<float, H, 1> n =
+          (gi.template segment<H>(2 * H).array() + r * gh.template segment<H>(2 * H).array()).tanh();
+      s.h.col(b).array() = (1.0f - z) * n + z * s.h.col(b).array();
+      h_out.col(b * T + t) = s.h.col(b);
+    }
   }
 }
 
@@ -64,18 +66,18 @@ struct Gru2Weights {
   GruLayerWeights<H, H> layer1;
 };
 
-template <int T, int H>
+template <int T, int H, int B = 1>
 struct Gru2Scratch {
-  Eigen::Matrix<float, H, T> layer0_out;
-  GruScratch<T, H> layer;
+  Eigen::Matrix<float, H, B * T> layer0_out;
+  GruScratch<T, H, B> layer;
 };
 
-/// Second-layer outputs at every frame (H x T), from a zero state.
-template <int T, int In, int H>
-inline void gru2_sequence(const Gru2Weights<In, H>& w, const Eigen::Matrix<float, In, T>& x,
-                          Eigen::Matrix<float, H, T>& h_out, Gru2Scratch<T, H>& s) noexcept {
-  gru_layer_sequence<T, In, H>(w.layer0, x, s.layer0_out, s.layer);
-  gru_layer_sequence<T, H, H>(w.layer1, s.layer0_out, h_out, s.layer);
+/// Second-layer outputs at every frame of B sequences, from a zero state.
+template <int T, int In, int H, int B = 1>
+inline void gru2_sequence(const Gru2Weights<In, H>& w, const Eigen::Matrix<float, In, B * T>& x,
+                          Eigen::Matrix<float, H, B * T>& h_out, Gru2Scratch<T, H, B>& s) noexcept {
+  gru_layer_sequence<T, In, H, B>(w.layer0, x, s.layer0_out, s.layer);
+  gru_layer_sequence<T, H, H, B>(w.layer1, s.layer0_out, h_out, s.layer);
 }
 
 }  // namespace deixis

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "../features/input_row.hpp"
+#include "angle_net.hpp"
 #include "architecture.hpp"
 #include "expert_layer.hpp"
 #include "gating.hpp"
@@ -16,17 +17,20 @@ namespace deixis {
 enum class Hand { right, left };
 
 /// All tensors of the network. Loaded by weights/ (which checks every name,
-/// shape and value); `prepare()` must run after the tensors are set.
+/// shape and value); `prepare()` must run after the tensors are set, to
+/// derive the folded batch-norms and AngleNet's concatenated second layer.
 struct ModelWeights {
   Hand trained_hand = Hand::right;  ///< the hand whose captures trained it
   GatingWeights gating;
-  MoeMlpWeights<kAngleInputs, kLatent, kLatent> angle_net;
+  AngleNetWeights angle_net;
   Gru2Weights<kLatent, kLatent> recurrent;
   MoeMlpWeights<kMotionInputs, kLatent, kOutputs> motion_net;
+  AngleLayer1Concat angle_layer1_concat;  ///< derived from angle_net.layer1
 
   void prepare() noexcept {
     angle_net.batch_norm.prepare();
     motion_net.batch_norm.prepare();
+    angle_layer1_concat = concat_experts(angle_net.layer1);
   }
 };
 
@@ -34,17 +38,23 @@ struct ModelWeights {
 using InputWindow = Eigen::Matrix<float, kInputRowSize, kWindowFrames>;
 /// The 21 network outputs (see network_output.hpp for their meaning).
 using NetworkOutput = Eigen::Matrix<float, kOutputs, 1>;
+/// AngleNet's per-frame first-layer products for a window (96 x 20).
+using WindowProducts = Eigen::Matrix<float, kExperts * kLatent, kWindowFrames>;
+/// Expert weights for each frame of a window (6 x 20).
+using WindowGate = Eigen::Matrix<float, kExperts, kWindowFrames>;
+/// Both windows' target features side by side: user frames, then avatar's.
+using BothTargets = Eigen::Matrix<float, kTargetInputs, 2 * kWindowFrames>;
+using BothGates = Eigen::Matrix<float, kExperts, 2 * kWindowFrames>;
 
 /// Everything the window forward writes, preallocated by its owner.
 struct ForwardScratch {
-  static constexpr int kBoth = 2 * kWindowFrames;  // user and avatar windows side by side
-  Eigen::Matrix<float, kTargetInputs, kWindowFrames> targets;
-  Eigen::Matrix<float, kExperts, kBoth> gate;  ///< user frames, then avatar frames
-  Eigen::Matrix<float, kExperts, kWindowFrames> gate_one;
-  GatingScratch<kWindowFrames> gating;
-  Eigen::Matrix<float, kAngleInputs, kBoth> angles;
-  Eigen::Matrix<float, kLatent, kBoth> latent;
-  MoeMlpScratch<kBoth, kLatent, kLatent> angle_net;
+  BothTargets targets;
+  BothGates gate;
+  WindowGate gate_user, gate_avatar;
+  GatingScratch<kWindowFrames, 2> gating;
+  WindowProducts products_user, products_avatar;
+  Eigen::Matrix<float, kLatent, kWindowFrames> hidden_user, hidden_avatar;
+  AngleSumScratch<kWindowFrames> angle_sum;
   Eigen::Matrix<float, kLatent, kWindowFrames> latent_sum;
   Eigen::Matrix<float, kLatent, kWindowFrames> control;
   Gru2Scratch<kWindowFrames, kLatent> recurrent;
@@ -53,34 +63,49 @@ struct ForwardScratch {
   MoeMlpScratch<1, kLatent, kOutputs> motion_net;
 };
 
+/// Expert weights of both windows (eq. 1), each window's gating GRU run from
+/// a zero state; the two are stepped together.
+inline void gate_windows(const ModelWeights& m, const InputWindow& user, const InputWindow& avatar,
+                         WindowGate& gate_user, WindowGate& gate_avatar, ForwardScratch& s) noexcept {
+  constexpr int N = kWindowFrames;
+  s.targets.leftCols<N>() = user.middleRows<kTargetInputs>(kTargetFeatureOffset);
+  s.targets.rightCols<N>() = avatar.middleRows<kTargetInputs>(kTargetFeatureOffset);
+  gating_network<N, 2>(m.gating, s.targets, s.gate, s.gating);
+  gate_user = s.gate.leftCols<N>();
+  gate_avatar = s.gate.rightCols<N>();
+}
+
+/// The network from AngleNet's first-layer products and the gates on:
+/// AngleNet's blend, the recurrent module (eq. 3) and MotionNet (eq. 4).
+/// `avatar_scale` is the scale of the avatar window's last row.
+inline void forward_from_products(const ModelWeights& m, const WindowProducts& products_user,
+                                  const WindowProducts& products_avatar, const WindowGate& gate_user,
+                                  const WindowGate& gate_avatar, float avatar_scale, NetworkOutput& y,
+                                  ForwardScratch& s) noexcept {
+  constexpr int N = kWindowFrames;
+  angle_hidden<N>(m.angle_net, products_user, gate_user, s.hidden_user);
+  angle_hidden<N>(m.angle_net, products_avatar, gate_avatar, s.hidden_avatar);
+  angle_latent_sum<N>(m.angle_net, m.angle_layer1_concat, s.hidden_user, gate_user, s.hidden_avatar, gate_avatar,
+                      s.latent_sum, s.angle_sum);
+  gru2_sequence<N, kLatent, kLatent>(m.recurrent, s.latent_sum, s.control, s.recurrent);
+  // MotionNet on [c, scale], blended with the avatar's last expert weights.
+  s.motion_in.head<kLatent>() = s.control.col(N - 1);
+  s.motion_in(kLatent) = avatar_scale;
+  s.motion_gate = gate_avatar.col(N - 1);
+  moe_mlp<1, kMotionInputs, kLatent, kOutputs>(m.motion_net, s.motion_in, s.motion_gate, y, s.motion_net);
+}
+
 /// One call of the network: the user window holds frames t-19..t, the avatar
 /// window frames t-20..t-1. Returns y_t (before any pointing scale).
 inline void forward_window(const ModelWeights& m, const InputWindow& user, const InputWindow& avatar,
                            NetworkOutput& y, ForwardScratch& s) noexcept {
-  constexpr int N = kWindowFrames;
-  // Expert weights per frame, each window's gating run from a zero state.
-  s.targets = user.middleRows<kTargetInputs>(kTargetFeatureOffset);
-  gating_network<N>(m.gating, s.targets, s.gate_one, s.gating);
-  s.gate.leftCols<N>() = s.gate_one;
-  s.targets = avatar.middleRows<kTargetInputs>(kTargetFeatureOffset);
-  gating_network<N>(m.gating, s.targets, s.gate_one, s.gating);
-  s.gate.rightCols<N>() = s.gate_one;
-
-  // AngleNet over both windows' 40 frames in one pass.
-  s.angles.leftCols<N>() = user.topRows<kAngleInputs>();
-  s.angles.rightCols<N>() = avatar.topRows<kAngleInputs>();
-  moe_mlp<ForwardScratch::kBoth, kAngleInputs, kLatent, kLatent>(m.angle_net, s.angles, s.gate, s.latent,
-                                                                s.angle_net);
-
-  // Recurrent module (eq. 3) over z_user + z_avatar; c is its last output.
-  s.latent_sum = s.latent.leftCols<N>() + s.latent.rightCols<N>();
-  gru2_sequence<N, kLatent, kLatent>(m.recurrent, s.latent_sum, s.control, s.recurrent);
-
-  // MotionNet (eq. 4) on [c, scale], blended with the avatar's last weights.
-  s.motion_in.head<kLatent>() = s.control.col(N - 1);
-  s.motion_in(kLatent) = avatar(kScaleOffset, N - 1);
-  s.motion_gate = s.gate.col(2 * N - 1);
-  moe_mlp<1, kMotionInputs, kLatent, kOutputs>(m.motion_net, s.motion_in, s.motion_gate, y, s.motion_net);
+  gate_windows(m, user, avatar, s.gate_user, s.gate_avatar, s);
+  for (int t = 0; t < kWindowFrames; ++t) {
+    angle_layer0_products(m.angle_net, user.col(t).head<kAngleInputs>(), s.products_user.col(t));
+    angle_layer0_products(m.angle_net, avatar.col(t).head<kAngleInputs>(), s.products_avatar.col(t));
+  }
+  forward_from_products(m, s.products_user, s.products_avatar, s.gate_user, s.gate_avatar,
+                        avatar(kScaleOffset, kWindowFrames - 1), y, s);
 }
 
 }  // namespace deixis

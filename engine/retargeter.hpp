@@ -89,6 +89,7 @@ class Retargeter {
   /// Forget the history: the next step() fills the windows again.
   void reset() noexcept {
     started_ = false;
+    gates_valid_ = false;
     transition_.reset();
     effectors_ = AvatarEffectors{};
   }
@@ -129,14 +130,38 @@ class Retargeter {
       avatar_pose.head *= ratio;
       avatar_pose.fingertip *= ratio;
       avatar_window_.colwise() = make_input_row(avatar_pose, avatar_target, avatar_net_scale).transpose();
+      angle_layer0_products(model_->angle_net, user_window_.col(0).head<kAngleInputs>(), products_user_.col(0));
+      angle_layer0_products(model_->angle_net, avatar_window_.col(0).head<kAngleInputs>(), products_avatar_.col(0));
+      products_user_.colwise() = AngleProducts(products_user_.col(0));
+      products_avatar_.colwise() = AngleProducts(products_avatar_.col(0));
+      gates_valid_ = false;
     } else {
       push(user_window_, user_row);
+      shift(products_user_);
+      angle_layer0_products(model_->angle_net, user_row.head<kAngleInputs>().transpose(),
+                            products_user_.col(kWindowFrames - 1));
+    }
+
+    // The gating only sees the windows' target features: while neither
+    // target moves (most frames), the gates are the previous frame's exactly.
+    if (!gates_valid_ ||
+        user_window_.middleRows<kTargetInputs>(kTargetFeatureOffset) != gated_user_targets_ ||
+        avatar_window_.middleRows<kTargetInputs>(kTargetFeatureOffset) != gated_avatar_targets_) {
+      gate_windows(*model_, user_window_, avatar_window_, gate_user_, gate_avatar_, scratch_);
+      gated_user_targets_ = user_window_.middleRows<kTargetInputs>(kTargetFeatureOffset);
+      gated_avatar_targets_ = avatar_window_.middleRows<kTargetInputs>(kTargetFeatureOffset);
+      gates_valid_ = true;
     }
 
     NetworkOutput& y = effectors_.y;
-    forward_window(*model_, user_window_, avatar_window_, y, scratch_);
+    forward_from_products(*model_, products_user_, products_avatar_, gate_user_, gate_avatar_,
+                          avatar_window_(kScaleOffset, kWindowFrames - 1), y, scratch_);
     if (action == DeicticAction::pointing) apply_pointing_scale(y, config_.avatar_scale);
-    push(avatar_window_, avatar_row_from_output(y, avatar_target, avatar_net_scale));
+    const InputRow avatar_row = avatar_row_from_output(y, avatar_target, avatar_net_scale);
+    push(avatar_window_, avatar_row);
+    shift(products_avatar_);
+    angle_layer0_products(model_->angle_net, avatar_row.head<kAngleInputs>().transpose(),
+                          products_avatar_.col(kWindowFrames - 1));
     if (mirror_) mirror_output_sagittal(y);
 
     effectors_.action = action;
@@ -183,12 +208,22 @@ class Retargeter {
     w.col(kWindowFrames - 1) = row.transpose();
   }
 
+  static void shift(WindowProducts& p) noexcept {
+    for (int t = 0; t + 1 < kWindowFrames; ++t) p.col(t) = p.col(t + 1);
+  }
+
   std::shared_ptr<const ModelWeights> model_;
   RetargeterConfig config_;
   bool mirror_ = false;
   bool started_ = false;
   TargetTransition transition_;
   InputWindow user_window_, avatar_window_;
+  // AngleNet's first-layer products of the windows' frames, kept beside them
+  // (each frame's is computed once), and the last gates with their inputs.
+  WindowProducts products_user_, products_avatar_;
+  bool gates_valid_ = false;
+  Eigen::Matrix<float, kTargetInputs, kWindowFrames> gated_user_targets_, gated_avatar_targets_;
+  WindowGate gate_user_, gate_avatar_;
   ForwardScratch scratch_;
   AvatarEffectors effectors_;
 };
