@@ -162,6 +162,43 @@ def summarize(rows, people):
     return out
 
 
+def verdict(table, people):
+    """The issue's targets: <= 3 deg HE, 4 deg VE, 6 cm PE, and within 1 deg / 1 cm of official."""
+    rows = dict(table)
+    ours = next((v for k, v in table if k.startswith('deixis default')), None)
+    official = next((v for k, v in table if k.startswith('official')), None)
+    if ours is None:
+        return []
+    out = ['', '## Against the targets', '']
+    for p in people:
+        he, ve, pe = ours[p][:3]
+        line = (f'- {p}: HE {he:.2f} ({"ok" if he <= 3 else "above 3"}), VE {ve:.2f} '
+                f'({"ok" if ve <= 4 else "above 4"}), PE {pe:.2f} ({"ok" if pe <= 6 else "above 6"})')
+        if official is not None:
+            d = [ours[p][i] - official[p][i] for i in range(3)]
+            line += (f'; minus official: HE {d[0]:+.2f}, VE {d[1]:+.2f}, PE {d[2]:+.2f} '
+                     f'({"within" if max(d[0], d[1]) <= 1 and d[2] <= 1 else "not within"} 1 deg / 1 cm)')
+        out.append(line)
+    del rows
+    return out
+
+
+def provenance_note(weights_path):
+    path = os.path.splitext(weights_path)[0] + '.provenance.json'
+    if not os.path.exists(path):
+        return []
+    import json
+    with open(path) as f:
+        prov = json.load(f)
+    t = prov['training']
+    return ['', '## The shipped model', '',
+            f"- trained in {t['train_seconds'] / 60:.1f} min ({t['epochs_done']} epochs, "
+            f"{t['threads']} thread, on a 2-core machine shared with other jobs), final losses: "
+            + ', '.join(f'{k} {v:.4f}' for k, v in t['final_losses'].items()),
+            f"- command: `{t['command']}`",
+            f"- deviation from the paper's recipe: {t['deviation']}"]
+
+
 def markdown(table, people, notes):
     head = '| Person | Method | HE [deg] | VE [deg] | PE [cm] |\n|---|---|---:|---:|---:|\n'
     lines = []
@@ -222,6 +259,7 @@ def main(argv=None):
     table.append(("copy the user's motion", summarize(baseline_errors(cases, 'copy'), people)))
     table.append(('aim the straight arm at the target', summarize(baseline_errors(cases, 'aim'), people)))
     counts = summarize(baseline_errors(cases, 'copy'), people)
+    notes += verdict(table, people) + provenance_note(a.weights)
     intro = (
         '# Evaluation\n\n'
         f'Written by `weights/training/evaluate.py` on {datetime.date.today().isoformat()} '
@@ -235,6 +273,14 @@ def main(argv=None):
         + ''.join(f'- {p}: {counts[p][3]} pointing and {counts[p][4]} touching completion states\n'
                   for p in people) + '\n')
     text = intro + markdown(table, people, '\n'.join(notes) + '\n')
+    text += (
+        '\nNotes: the sagittal projection Ps(v) = (0, v.y, v.z) of the root frame stretches '
+        'vertical angles for targets far to the side (at 70 deg azimuth a 1 deg elevation '
+        'error reads as about 3 deg), so VE is larger than HE for every method. The '
+        "baselines: 'copy' puts the user's own head and fingertip (root frame) on the avatar; "
+        "'aim' holds the straight arm from the shoulder (weights/training/body.py) toward the "
+        "avatar's target with the head upright. The MLP baseline is the same size without "
+        'experts or gating (section 5.1.1), trained with the same command and budget.\n')
     tmp = a.out + '.tmp'
     with open(tmp, 'w') as f:
         f.write(text)

@@ -25,7 +25,7 @@ def train_command(args):
              '--epochs-easy', str(args['epochs_easy']), '--epochs-hard', str(args['epochs_hard']),
              '--easy-pairs', str(args['easy_pairs']), '--hard-pairs', str(args['hard_pairs']),
              '--batch', str(args['batch']), '--threads', str(args['threads']),
-             '--optimizer', args.get('optimizer', 'sgd')]
+             '--optimizer', args.get('optimizer', 'sgd'), '--ema', repr(args.get('ema', 0.0))]
     return 'cd weights/training && /usr/bin/python3 train.py ' + ' '.join(flags)
 
 
@@ -79,8 +79,11 @@ def main(argv=None):
             'recipe': 'paper section 4.3: curriculum, L1 over 10 teacher-forced output frames, '
                       'LSGAN short (k=2) + long (k=10) discriminators at 0.5, SGD momentum 0.8, '
                       'batch 32, lr decay 0.999 per epoch',
-            'deviation': f"initial learning rate {info['args']['lr']:g} instead of the paper's 1e-3 "
-                         '(1e-3 does not converge within the time budget; see weights/README.md)',
+            'deviation': (f"initial learning rate {info['args']['lr']:g} instead of the paper's 1e-3 "
+                          '(1e-3 does not converge within the time budget; see weights/README.md)'
+                          + (f"; the shipped weights are the exponential moving average (decay "
+                             f"{info['args']['ema']:g} per batch) of the SGD iterates"
+                             if info['args'].get('ema', 0) > 0 else '')),
             'torch': info['torch'],
             'threads': info['args']['threads'],
         },

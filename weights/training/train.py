@@ -12,6 +12,7 @@ runs with a fixed thread count, and checkpoints carry every state, so a
 resumed run gives the same model as an uninterrupted one.
 """
 import argparse
+import copy
 import glob
 import json
 import os
@@ -67,15 +68,28 @@ class Trainer:
             opt = lambda params: torch.optim.Adam(params, lr=args.lr)
         self.opt_g = opt(self.model.parameters())
         self.opt_d = opt(list(self.d_short.parameters()) + list(self.d_long.parameters()))
+        # Polyak-style exponential average of the weights (and BN statistics):
+        # the exported model, steadier than the last SGD iterate.
+        self.ema = copy.deepcopy(self.model) if args.ema > 0 else None
         self.epoch = 0
         self.elapsed = 0.0
         self.history = []
+
+    @torch.no_grad()
+    def update_ema(self):
+        d = self.args.ema
+        for e, p in zip(self.ema.state_dict().values(), self.model.state_dict().values()):
+            if e.dtype.is_floating_point:
+                e.mul_(d).add_(p, alpha=1.0 - d)
+            else:
+                e.copy_(p)
 
     def state(self):
         return {'model': self.model.state_dict(), 'd_short': self.d_short.state_dict(),
                 'd_long': self.d_long.state_dict(), 'opt_g': self.opt_g.state_dict(),
                 'opt_d': self.opt_d.state_dict(), 'epoch': self.epoch,
-                'elapsed': self.elapsed, 'history': self.history, 'args': vars(self.args)}
+                'elapsed': self.elapsed, 'history': self.history, 'args': vars(self.args),
+                'ema': self.ema.state_dict() if self.ema is not None else None}
 
     def load(self, st):
         self.model.load_state_dict(st['model'])
@@ -84,6 +98,8 @@ class Trainer:
         self.opt_g.load_state_dict(st['opt_g'])
         self.opt_d.load_state_dict(st['opt_d'])
         self.epoch, self.elapsed, self.history = st['epoch'], st['elapsed'], st['history']
+        if self.ema is not None and st.get('ema') is not None:
+            self.ema.load_state_dict(st['ema'])
 
     def set_lr(self):
         lr = self.args.lr * LR_DECAY ** self.epoch
@@ -110,6 +126,8 @@ class Trainer:
         self.opt_d.zero_grad(set_to_none=True)
         dis.backward()
         self.opt_d.step()
+        if self.ema is not None:
+            self.update_ema()
         return rec.item(), gen.item(), dis.item()
 
 
@@ -145,6 +163,8 @@ def main(argv=None):
     p.add_argument('--easy-pairs', type=int, default=600, help='single-target pairs (fixed set)')
     p.add_argument('--hard-pairs', type=int, default=60, help='two-target pairs drawn per epoch')
     p.add_argument('--batch', type=int, default=32)
+    p.add_argument('--ema', type=float, default=0.0,
+                   help='if > 0, model.pt is the exponential moving average of the weights with this decay per batch')
     p.add_argument('--lr', type=float, default=1e-3)
     p.add_argument('--optimizer', choices=['sgd', 'adam'], default='sgd',
                    help="sgd: the paper's (momentum 0.8); adam: a documented deviation")
@@ -199,7 +219,9 @@ def main(argv=None):
               flush=True)
         save_atomic(tr.state(), ckpt_path)
 
-    save_atomic(tr.model.state_dict(), os.path.join(args.out, 'model.pt'))
+    save_atomic(tr.model.state_dict(), os.path.join(args.out, 'model_last_iterate.pt'))
+    final = tr.ema if tr.ema is not None else tr.model
+    save_atomic(final.state_dict(), os.path.join(args.out, 'model.pt'))
     last = tr.history[-1] if tr.history else {}
     summary = {'model': args.model, 'parameters': count_parameters(tr.model),
                'args': vars(args), 'epochs_done': tr.epoch, 'stopped_by_budget': stopped_by_budget,
