@@ -10,6 +10,11 @@
 
 #include "../engine/retargeter.hpp"
 #include "../features/root_frame.hpp"
+#include "../ik/bvh_writer.hpp"
+#include "../ik/default_skeleton.hpp"
+#include "../ik/effectors.hpp"
+#include "../ik/skeleton_json.hpp"
+#include "../ik/solver.hpp"
 #include "../features/scale.hpp"
 #include "../weights/default_model.hpp"
 #include "../weights/file_io.hpp"
@@ -35,6 +40,10 @@ void print_usage(std::FILE* out) {
                "  --mode pointing|touching|auto  (default auto: touching within 0.8 m x scale)\n"
                "  --handedness right|left the user's pointing hand (default right)\n"
                "  --out FILE              output CSV (default: standard output)\n"
+               "  --skeleton FILE         the avatar's skeleton (JSON, ik/README.md; default: the built-in\n"
+               "                          adult skeleton at the avatar's height)\n"
+               "  --ik fabrik|ccd         the IK solver for the upper body (default fabrik)\n"
+               "  --bvh FILE              also write the solved upper body as BVH (30 fps, avatar's room)\n"
                "Yaw turns about +y; yaw 0 faces +z, yaw 90 faces +x.\n");
 }
 
@@ -75,7 +84,8 @@ void append_number(std::string& s, double v) {
 }  // namespace
 
 int run_retarget(int argc, char** argv) {
-  std::string weights_path, out_path, session_path;
+  std::string weights_path, out_path, session_path, skeleton_path, bvh_path;
+  deixis::ik::Algorithm ik_algorithm = deixis::ik::Algorithm::fabrik;
   std::string user_root_text, avatar_root_text = "0,0,0,0";
   float user_height = deixis::kTrainingHeightMetres, avatar_height = -1.0f;
   deixis::ActionMode mode = deixis::ActionMode::automatic;
@@ -95,6 +105,15 @@ int run_retarget(int argc, char** argv) {
       if (!value(weights_path)) return fail("--weights needs a file");
     } else if (a == "--out") {
       if (!value(out_path)) return fail("--out needs a file");
+    } else if (a == "--skeleton") {
+      if (!value(skeleton_path)) return fail("--skeleton needs a file");
+    } else if (a == "--bvh") {
+      if (!value(bvh_path)) return fail("--bvh needs a file");
+    } else if (a == "--ik") {
+      if (!value(v)) return fail("--ik needs fabrik or ccd");
+      if (v == "fabrik") ik_algorithm = deixis::ik::Algorithm::fabrik;
+      else if (v == "ccd") ik_algorithm = deixis::ik::Algorithm::ccd;
+      else return fail("--ik '" + v + "': use fabrik or ccd");
     } else if (a == "--user-height") {
       if (!value(v) || !parse_height(v, user_height)) return fail("--user-height needs metres between 0.5 and 2.5");
     } else if (a == "--avatar-height") {
@@ -150,35 +169,74 @@ int run_retarget(int argc, char** argv) {
   config.user_hand = hand;
   auto retargeter = std::make_unique<deixis::Retargeter>(loaded.model, config);
 
+  // The avatar's upper body: a skeleton (its pointing hand follows the user's)
+  // solved each frame from the network's end effectors, in the avatar's room.
+  auto skeleton = std::make_unique<deixis::ik::Skeleton>();
+  if (skeleton_path.empty()) {
+    *skeleton = deixis::ik::default_skeleton(
+        avatar_height, hand == deixis::Hand::left ? deixis::ik::Side::left : deixis::ik::Side::right);
+  } else if (!deixis::ik::load_skeleton_json(skeleton_path, *skeleton, error)) {
+    return fail(error);
+  }
+  auto pose = std::make_unique<deixis::ik::SkeletonPose>();
+  deixis::ik::IkJob job;
+  job.skeleton = skeleton.get();
+  job.root.position_world = config.avatar_root_world.origin_world;
+  job.root.rotation_world = Eigen::Quaternionf(config.avatar_root_world.rotation_world());
+  job.settings.algorithm = ik_algorithm;
+  job.warm_start = pose.get();
+  job.output = pose.get();
+  std::vector<deixis::ik::SkeletonPose> bvh_frames;
+  if (!bvh_path.empty()) bvh_frames.reserve(frames.size());
+
   std::string out = "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,"
                     "hand_px,hand_py,hand_pz,hand_qx,hand_qy,hand_qz,hand_qw,tip_px,tip_py,tip_pz";
   for (int k = 0; k < deixis::kOutputs; ++k) out += ",y" + std::to_string(k);
-  out += "\n";
+  out += ",ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz\n";
   for (const auto& f : frames) {
     // The reader has refused non-finite values already, so every step runs.
     retargeter->step(f.user, f.user_target_world, f.avatar_target_world);
     const deixis::AvatarEffectors& e = retargeter->effectors();
+    const char* why = nullptr;
+    if (!deixis::ik::effectors_from_network_output(e.y.data(), job.effectors) || !job.Validate(&why) || !job.Run())
+      return fail(session_path + ": frame " + std::to_string(f.frame) + ": IK could not pose the avatar (" +
+                  (why ? why : "degenerate network output") + ")");
+    if (!bvh_path.empty()) bvh_frames.push_back(*pose);
     out += std::to_string(f.frame);
     append_number(out, f.time);
-    const auto pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
+    const auto write_pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
       for (int k = 0; k < 3; ++k) append_number(out, p(k));
       append_number(out, q.x());
       append_number(out, q.y());
       append_number(out, q.z());
       append_number(out, q.w());
     };
-    pose(e.head_position_world, e.head_rotation_world);
-    pose(e.hand_position_world, e.hand_rotation_world);
+    write_pose(e.head_position_world, e.head_rotation_world);
+    write_pose(e.hand_position_world, e.hand_rotation_world);
     for (int k = 0; k < 3; ++k) append_number(out, e.fingertip_position_world(k));
     for (int k = 0; k < deixis::kOutputs; ++k) append_number(out, e.y(k));
+    for (int k = 0; k < 3; ++k) append_number(out, pose->position_world[static_cast<std::size_t>(skeleton->tip)](k));
+    for (int k = 0; k < 3; ++k) append_number(out, pose->position_world[static_cast<std::size_t>(skeleton->head)](k));
     out += "\n";
   }
+  if (!bvh_path.empty() &&
+      !deixis::ik::write_bvh(bvh_path, *skeleton, bvh_frames.data(), bvh_frames.size(), {}, error))
+    return fail(error);
 
+  // The BVH is complete by now; if the CSV cannot be written, it goes too.
+  const auto drop_bvh = [&] {
+    if (!bvh_path.empty()) std::remove(bvh_path.c_str());
+  };
   if (out_path.empty() || out_path == "-") {
-    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size() || std::fflush(stdout) != 0)
+    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size() || std::fflush(stdout) != 0) {
+      drop_bvh();
       return fail("cannot write to standard output");
+    }
     return 0;
   }
-  if (!deixis::write_file_atomically(out_path, out.data(), out.size(), error)) return fail(error);
+  if (!deixis::write_file_atomically(out_path, out.data(), out.size(), error)) {
+    drop_bvh();
+    return fail(error);
+  }
   return 0;
 }

@@ -8,6 +8,7 @@
 
 #include "cli_run.hpp"
 #include "engine/retargeter.hpp"
+#include "ik/bvh_reader.hpp"
 #include "support/random_model.hpp"
 #include "support/session_csv_writer.hpp"
 #include "weights/load.hpp"
@@ -90,7 +91,8 @@ TEST_CASE("retarget writes one row per frame with the documented columns, equal 
   const std::string header = read_text(out).substr(0, read_text(out).find('\n'));
   CHECK(header.rfind("frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,hand_px", 0) == 0);
   CHECK(header.find("tip_px,tip_py,tip_pz,y0,y1") != std::string::npos);
-  CHECK(header.substr(header.size() - 4) == ",y20");
+  CHECK(header.find(",y19,y20,ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz") ==
+        header.size() - std::string(",y19,y20,ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz").size());
   REQUIRE(table["frame"].size() == frames.size());
   // The same frames through the engine with the CLI's defaults.
   RetargeterConfig c;
@@ -177,4 +179,47 @@ TEST_CASE("bad input ends with file, line and column, exit 2, and no output file
   expect_refused(w + "--mode wave \"" + good + "\"", "mode", "--mode 'wave'");
   expect_refused(w + "--user-root 1,2 \"" + good + "\"", "root", "--user-root '1,2'");
   expect_refused(w + "--user-height 17 \"" + good + "\"", "height", "--user-height");
+}
+
+TEST_CASE("--bvh writes the solved upper body; it reads back to the CSV's IK joints", "[cli][ik]") {
+  const std::string in = path("bvh.csv"), out = path("bvh.out.csv"), bvh = path("bvh.bvh");
+  const auto frames = session();
+  write_session_csv(in, frames);
+  for (const std::string solver : {"fabrik", "ccd"}) {
+    std::remove(bvh.c_str());
+    const CliResult r = run_deixis("retarget --weights \"" + weights_file() + "\" --ik " + solver + " --bvh \"" + bvh +
+                                       "\" --out \"" + out + "\" \"" + in + "\"",
+                                   "bvh-" + solver);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    auto table = read_numeric_csv(out);
+    REQUIRE(table["ik_tip_px"].size() == frames.size());
+    ik::BvhFile file;
+    std::string error;
+    REQUIRE(ik::read_bvh(bvh, file, error));
+    CHECK(file.frame_count == static_cast<int>(frames.size()));
+    CHECK(file.frame_time_s == Approx(1.0 / 30.0).epsilon(1e-4));
+    int head = -1, tip = -1;
+    for (std::size_t j = 0; j < file.joints.size(); ++j) {
+      if (file.joints[j].name == "Head") head = static_cast<int>(j);
+      if (file.joints[j].name == "RightHandIndex4" || file.joints[j].name == "RightHandIndex3/End Site")
+        tip = static_cast<int>(j);
+    }
+    REQUIRE(head >= 0);
+    REQUIRE(tip >= 0);
+    double worst = 0.0;
+    for (int f = 0; f < file.frame_count; f += 7) {
+      const auto p = ik::bvh_positions(file, f);
+      const Eigen::Vector3d csv_tip(table["ik_tip_px"][std::size_t(f)], table["ik_tip_py"][std::size_t(f)],
+                                    table["ik_tip_pz"][std::size_t(f)]);
+      const Eigen::Vector3d csv_head(table["ik_head_px"][std::size_t(f)], table["ik_head_py"][std::size_t(f)],
+                                     table["ik_head_pz"][std::size_t(f)]);
+      worst = std::max({worst, (p[std::size_t(tip)] - csv_tip).norm(), (p[std::size_t(head)] - csv_head).norm()});
+    }
+    CHECK(worst < 1e-4);
+  }
+  expect_refused("retarget --weights \"" + weights_file() + "\" --skeleton \"" + path("no-skeleton.json") + "\" \"" +
+                     in + "\"",
+                 "noskel", "no-skeleton.json");
+  expect_refused("retarget --weights \"" + weights_file() + "\" --ik jacobian \"" + in + "\"", "ikopt", "--ik 'jacobian'");
 }

@@ -35,6 +35,7 @@ std::string exported_weights(const std::string& hand = "right") {
 
 struct Errors {
   double mean_angle = 0, max_angle = 0, mean_he = 0, mean_ve = 0, mean_distance = 0, max_distance = 0;
+  double ik_tip_gap_p90 = 0;  ///< 90th percentile of |IK fingertip - network fingertip|, metres
   int n = 0;
 };
 
@@ -63,6 +64,13 @@ Errors measure(const std::vector<DeicticAct>& acts, float user_height, const Roo
   auto out = read_numeric_csv(in + ".out");
   REQUIRE(out["frame"].size() == frames.size());
   Errors e;
+  // The IK skeleton meets the network's fingertip (reachable effectors).
+  std::vector<double> ik_gap;
+  for (std::size_t k = 0; k < frames.size(); ++k)
+    ik_gap.push_back(std::hypot(out["ik_tip_px"][k] - out["tip_px"][k], out["ik_tip_py"][k] - out["tip_py"][k],
+                                out["ik_tip_pz"][k] - out["tip_pz"][k]));
+  std::sort(ik_gap.begin(), ik_gap.end());
+  e.ik_tip_gap_p90 = ik_gap[ik_gap.size() * 9 / 10];
   for (std::size_t k = 0; k < frames.size(); ++k) {
     if (!frames[k].completion_state) continue;
     const Eigen::Vector3f head(static_cast<float>(out["head_px"][k]), static_cast<float>(out["head_py"][k]), static_cast<float>(out["head_pz"][k]));
@@ -121,6 +129,7 @@ TEST_CASE("pointing: the avatar's eye-fingertip ray meets its own target", "[cli
                       << "), worst " << e.max_angle << " deg over " << e.n << " completion states");
     CHECK(e.mean_angle < 5.0);
     CHECK(e.max_angle < 10.0);
+    CHECK(e.ik_tip_gap_p90 < 0.01);
   }
 }
 
@@ -134,6 +143,7 @@ TEST_CASE("touching: the avatar's fingertip reaches its own target", "[cli][offi
                       << " cm over " << e.n << " completion states");
     CHECK(e.mean_distance < 0.06);
     CHECK(e.max_distance < 0.10);
+    CHECK(e.ik_tip_gap_p90 < 0.01);
   }
 }
 
