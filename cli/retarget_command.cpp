@@ -238,5 +238,8 @@ int run_retarget(int argc, char** argv) {
     drop_bvh();
     return fail(error);
   }
+  std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s (weights: %s)\n", frames.size(), out_path.c_str(),
+               bvh_path.empty() ? "" : ", ", bvh_path.c_str(),
+               weights_path.empty() ? "built-in default" : weights_path.c_str());
   return 0;
 }

@@ -41,3 +41,16 @@ endif()
 if(DEIXIS_PYTHON)
   add_subdirectory(training)
 endif()
+
+# The demo session of the README's first command is generated, not hand-made.
+add_executable(make_demo_session support/make_demo_session.cpp)
+target_link_libraries(make_demo_session PRIVATE deixis::engine deixis_warnings)
+target_include_directories(make_demo_session PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# (Release build only: another compiler may round the synthetic motion's last digits differently.)
+if(NOT DEIXIS_SANITIZE)
+add_test(NAME demo_session_regenerates
+         COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:make_demo_session>
+                 -DCOMMITTED=${PROJECT_SOURCE_DIR}/examples/demo-session.csv
+                 -DOUT=${PROJECT_BINARY_DIR}/tests/demo-session.csv
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/support/compare_demo_session.cmake)
+endif()
