@@ -1,5 +1,5 @@
 // Engine benchmarks (issue 2): the bare window forward, one Retargeter frame
-// and one user input row. See bench/README.md, "## Engine", for figures and
+// (typical, and with moving targets) and one user input row. See bench/README.md, "## Engine", for figures and
 // bench/run_comparison.sh for the PyTorch comparison.
 //
 // Weights: the file named by DEIXIS_BENCH_WEIGHTS (any format load_weights_file
@@ -162,6 +162,35 @@ void BM_RetargeterFrame(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 BENCHMARK(BM_RetargeterFrame);
+
+// The same frames with both targets drifting 1 mm per frame (below the
+// switch distance, so followed as is): the windows' target features change
+// every frame and the Retargeter cannot reuse the last gates. The worst
+// case for the per-frame budget; BM_RetargeterFrame is the typical frame.
+void BM_RetargeterFrameMovingTarget(benchmark::State& state) {
+  std::vector<SyntheticFrame> frames = bench_session();
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const float drift = 0.001f * static_cast<float>(k % 200);
+    frames[k].user_target_world.x() += drift;
+    frames[k].avatar_target_world.x() += drift;
+  }
+  deixis::Retargeter r(bench_model(), bench_config());
+  for (const SyntheticFrame& f : frames) r.step(f.user, f.user_target_world, f.avatar_target_world);  // warm
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const SyntheticFrame& f = frames[k];
+    const deixis::StepStatus st = r.step(f.user, f.user_target_world, f.avatar_target_world);
+    if (st != deixis::StepStatus::ok) {
+      state.SkipWithError("Retargeter::step rejected a synthetic frame");
+      break;
+    }
+    benchmark::DoNotOptimize(r.effectors().y.data());
+    benchmark::ClobberMemory();
+    if (++k == frames.size()) k = 0;
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+BENCHMARK(BM_RetargeterFrameMovingTarget);
 
 // One user input row: the 12 angle features, the target feature and the
 // scale, from a pose already in the root frame.

@@ -123,6 +123,7 @@ def cpp_row(label, name, src):
 
 fwd = cpp_row("C++ window forward (BM_WindowForward)", "BM_WindowForward", cpp)
 frame = cpp_row("C++ Retargeter frame (BM_RetargeterFrame)", "BM_RetargeterFrame", cpp)
+moving = cpp_row("C++ frame, moving targets (..MovingTarget)", "BM_RetargeterFrameMovingTarget", cpp)
 cpp_row("C++ features, one row (BM_Features)", "BM_Features", cpp)
 pt = None
 if "median_us" in torch:
@@ -135,14 +136,17 @@ if "median_us" in torch:
             rows.append(("  PyTorch, " + k, o["median_us"], o["min_us"], o["cpu_median_us"], ""))
 nfwd = cpp_row("[-march=native build] C++ window forward", "BM_WindowForward", native)
 nframe = cpp_row("[-march=native build] C++ Retargeter frame", "BM_RetargeterFrame", native)
+nmoving = cpp_row("[-march=native build] C++ frame, moving targets", "BM_RetargeterFrameMovingTarget", native)
 cpp_row("[-march=native build] C++ features", "BM_Features", native)
 rows.append(("Paper's budget per frame", 3700.0, None, None, ""))
 ratios = []
 if pt:
     for label, c, note in (("PyTorch / C++ window forward", fwd, "target >= 50x"),
                            ("PyTorch / C++ Retargeter frame", frame, "target >= 50x"),
+                           ("PyTorch / C++ frame, moving targets", moving, "target >= 50x"),
                            ("PyTorch / [-march=native] window forward", nfwd, ""),
-                           ("PyTorch / [-march=native] Retargeter frame", nframe, "")):
+                           ("PyTorch / [-march=native] Retargeter frame", nframe, ""),
+                           ("PyTorch / [-march=native] moving targets", nmoving, "")):
         if c:
             ratios.append((label, pt[0] / c[0], pt[1] / c[1], pt[2] / c[2], note))
     e = torch["variants"].get("eager_blend_weights")
