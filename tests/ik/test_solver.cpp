@@ -90,10 +90,10 @@ TEST_CASE("reachable targets along a motion are met within 1 mm and 1 degree", "
     CHECK(met >= frames * 98 / 100);
     CHECK(worst_tip < 0.005f);
   } else {
-    // FABRIK's known weakness here (see ik/README.md): in some stretches its
-    // twist choice drifts into a limit and it lags by centimetres.
-    CHECK(met >= frames * 85 / 100);
-    CHECK(worst_tip < 0.15f);
+    // FABRIK's known weakness (ik/README.md): in some stretches its twist
+    // choice drifts into a limit and it lags; measured 358 of 360, worst 7.6 mm.
+    CHECK(met >= frames * 97 / 100);
+    CHECK(worst_tip < 0.02f);
   }
 }
 
