@@ -14,6 +14,8 @@ option(DEIXIS_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEIXIS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DEIXIS_BUILD_DEVICES "Build the HID device drivers (hidapi, libusb, zlib)" ON)
 option(DEIXIS_FUZZ "Build libFuzzer targets (clang only)" OFF)
+set(DEIXIS_ARCH "" CACHE STRING
+    "Target instruction set for the project's own programs, e.g. x86-64-v3 or native (default: the compiler's baseline)")
 set(DEIXIS_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Reference material (official checkpoints, device captures); read by tests at run time only")
 
@@ -28,6 +30,13 @@ find_package(Threads REQUIRED)
 add_library(deixis_warnings INTERFACE)
 target_compile_options(deixis_warnings INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${DEIXIS_WERROR}>:-Werror>)
+if(DEIXIS_ARCH)
+  add_compile_options(-march=${DEIXIS_ARCH})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # GCC 12's own AVX-512 headers trip -Wmaybe-uninitialized (GCC bug 105593).
+    add_compile_options(-Wno-uninitialized -Wno-maybe-uninitialized)
+  endif()
+endif()
 if(DEIXIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
