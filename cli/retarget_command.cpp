@@ -167,6 +167,8 @@ int run_retarget(int argc, char** argv) {
   config.avatar_scale = deixis::scale_from_height(avatar_height);
   config.mode = mode;
   config.user_hand = hand;
+  const char* why = nullptr;
+  if (!config.validate(&why)) return fail(std::string("the options give an impossible setup: ") + why);
   auto retargeter = std::make_unique<deixis::Retargeter>(loaded.model, config);
 
   // The avatar's upper body: a skeleton (its pointing hand follows the user's)
@@ -197,7 +199,7 @@ int run_retarget(int argc, char** argv) {
     // The reader has refused non-finite values already, so every step runs.
     retargeter->step(f.user, f.user_target_world, f.avatar_target_world);
     const deixis::AvatarEffectors& e = retargeter->effectors();
-    const char* why = nullptr;
+    why = nullptr;
     if (!deixis::ik::effectors_from_network_output(e.y.data(), job.effectors) || !job.Validate(&why) || !job.Run())
       return fail(session_path + ": frame " + std::to_string(f.frame) + ": IK could not pose the avatar (" +
                   (why ? why : "degenerate network output") + ")");

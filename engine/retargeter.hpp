@@ -37,6 +37,24 @@ struct RetargeterConfig {
   ActionMode mode = ActionMode::automatic;
   Hand user_hand = Hand::right;  ///< mirrored through the model when it differs from the model's hand
   TargetTransitionSettings target_transition;
+
+  /// False, with the reason, for values no person or room has.
+  bool validate(const char** why = nullptr) const noexcept {
+    const auto bad = [&](const char* w) {
+      if (why) *why = w;
+      return false;
+    };
+    if (!user_root_world.origin_world.allFinite() || !std::isfinite(user_root_world.yaw))
+      return bad("user_root_world is not finite");
+    if (!avatar_root_world.origin_world.allFinite() || !std::isfinite(avatar_root_world.yaw))
+      return bad("avatar_root_world is not finite");
+    if (!(user_scale >= 0.2f && user_scale <= 2.0f)) return bad("user_scale is outside 0.2..2");
+    if (!(avatar_scale >= 0.2f && avatar_scale <= 2.0f)) return bad("avatar_scale is outside 0.2..2");
+    if (!(target_transition.switch_distance_metres >= 0.0f)) return bad("target_transition.switch_distance_metres < 0");
+    if (target_transition.transition_frames < 0 || target_transition.transition_frames > 300)
+      return bad("target_transition.transition_frames is outside 0..300");
+    return true;
+  }
 };
 
 /// The user's tracking at one frame, in the user's room (model convention,
@@ -74,17 +92,22 @@ struct AvatarEffectors {
 
 enum class StepStatus {
   ok,
-  rejected_non_finite,  ///< a NaN or infinity in the input: nothing changed, the last output stands
+  rejected_non_finite,     ///< a NaN or infinity in the input: nothing changed, the last output stands
+  rejected_invalid_setup,  ///< no model, or a config that fails validate(): step() never runs the network
 };
 
 class Retargeter {
  public:
-  /// `model` must be non-null; it is shared, never modified.
+  /// `model` is shared, never modified. A null model or an invalid config
+  /// (see RetargeterConfig::validate) makes every step() refuse.
   Retargeter(std::shared_ptr<const ModelWeights> model, const RetargeterConfig& config)
       : model_(std::move(model)), config_(config), transition_(config.target_transition) {
-    mirror_ = config_.user_hand != model_->trained_hand;
+    setup_ok_ = model_ != nullptr && config_.validate();
+    mirror_ = model_ != nullptr && config_.user_hand != model_->trained_hand;
     reset();
   }
+
+  bool ready() const noexcept { return setup_ok_; }
 
   /// Forget the history: the next step() fills the windows again.
   void reset() noexcept {
@@ -97,6 +120,7 @@ class Retargeter {
   /// One frame: user tracking and the two targets (each in its own room).
   StepStatus step(const TrackingSample_world& user, const Eigen::Vector3f& user_target_world,
                   const Eigen::Vector3f& avatar_target_world) noexcept {
+    if (!setup_ok_) return StepStatus::rejected_invalid_setup;
     if (!finite(user) || !user_target_world.allFinite() || !avatar_target_world.allFinite())
       return StepStatus::rejected_non_finite;
     transition_.update(user_target_world, avatar_target_world);
@@ -214,6 +238,7 @@ class Retargeter {
 
   std::shared_ptr<const ModelWeights> model_;
   RetargeterConfig config_;
+  bool setup_ok_ = false;
   bool mirror_ = false;
   bool started_ = false;
   TargetTransition transition_;

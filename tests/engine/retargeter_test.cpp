@@ -206,3 +206,24 @@ TEST_CASE("non-finite input is refused and leaves the state untouched", "[engine
   CHECK(r.step(frames[25].user, frames[25].user_target_world, frames[25].avatar_target_world) == StepStatus::ok);
   CHECK(r.effectors().y.allFinite());
 }
+
+TEST_CASE("a missing model or an impossible config makes step() refuse instead of crashing", "[engine]") {
+  TrackingSample_world s;
+  Retargeter no_model(nullptr, RetargeterConfig{});
+  CHECK_FALSE(no_model.ready());
+  CHECK(no_model.step(s, Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, 1)) == StepStatus::rejected_invalid_setup);
+  RetargeterConfig c;
+  const char* why = nullptr;
+  CHECK(c.validate(&why));
+  c.user_scale = 0.0f;
+  CHECK_FALSE(c.validate(&why));
+  CHECK(std::string(why).find("user_scale") != std::string::npos);
+  Retargeter zero_scale(testing::random_model(26), c);
+  CHECK(zero_scale.step(s, Eigen::Vector3f(0, 0, 1), Eigen::Vector3f(0, 0, 1)) == StepStatus::rejected_invalid_setup);
+  c = RetargeterConfig{};
+  c.avatar_root_world.yaw = std::numeric_limits<float>::quiet_NaN();
+  CHECK_FALSE(c.validate(&why));
+  c = RetargeterConfig{};
+  c.target_transition.transition_frames = -1;
+  CHECK_FALSE(c.validate(&why));
+}
