@@ -42,7 +42,7 @@ void print_usage(std::FILE* out) {
                "  --out FILE              output CSV (default: standard output)\n"
                "  --skeleton FILE         the avatar's skeleton (JSON, ik/README.md; default: the built-in\n"
                "                          adult skeleton at the avatar's height)\n"
-               "  --ik fabrik|ccd         the IK solver for the upper body (default fabrik)\n"
+               "  --ik ccd|fabrik         the IK solver for the upper body (default ccd)\n"
                "  --bvh FILE              also write the solved upper body as BVH (30 fps, avatar's room)\n"
                "Yaw turns about +y; yaw 0 faces +z, yaw 90 faces +x.\n");
 }
@@ -85,7 +85,7 @@ void append_number(std::string& s, double v) {
 
 int run_retarget(int argc, char** argv) {
   std::string weights_path, out_path, session_path, skeleton_path, bvh_path;
-  deixis::ik::Algorithm ik_algorithm = deixis::ik::Algorithm::fabrik;
+  deixis::ik::Algorithm ik_algorithm = deixis::ik::Algorithm::ccd;  // the more robust of the two (ik/README.md)
   std::string user_root_text, avatar_root_text = "0,0,0,0";
   float user_height = deixis::kTrainingHeightMetres, avatar_height = -1.0f;
   deixis::ActionMode mode = deixis::ActionMode::automatic;
