@@ -219,6 +219,7 @@ def main(argv=None):
     p.add_argument('--mlp', help='state dict of the MLP baseline (PyTorch)')
     p.add_argument('--official', default='/work/shared/official/ismar2023-right.pt')
     p.add_argument('--out', default=os.path.join(REPO, 'weights', 'EVALUATION.md'))
+    p.add_argument('--notes', help='markdown file appended to the report (e.g. how the model was chosen)')
     a = p.parse_args(argv)
     torch.set_num_threads(1)
     t0 = time.time()
@@ -281,6 +282,9 @@ def main(argv=None):
         "'aim' holds the straight arm from the shoulder (weights/training/body.py) toward the "
         "avatar's target with the head upright. The MLP baseline is the same size without "
         'experts or gating (section 5.1.1), trained with the same command and budget.\n')
+    if a.notes:
+        with open(a.notes) as f:
+            text += '\n' + f.read()
     tmp = a.out + '.tmp'
     with open(tmp, 'w') as f:
         f.write(text)

@@ -94,6 +94,13 @@ def main(argv=None):
             'header': 'default_weights_data.hpp (weights/embed.py of the .bin)',
         },
     }
+    if info.get('snapshot_of'):
+        prov['training']['chosen'] = (
+            f"checkpoint after epoch {info['epochs_done']} ({info['train_seconds'] / 60:.1f} min) of the run "
+            f"above (budget {info['args']['budget_min']:g} min), chosen on validation takes of the training "
+            "person (generator.py --seed 2), score HE/3 + VE/4 + PE/6; never on the test people. "
+            + info.get('note', ''))
+        prov['training']['stopped_by_budget'] = False
     tmp = base + '.provenance.json.tmp'
     with open(tmp, 'w') as f:
         json.dump(prov, f, indent=2)
