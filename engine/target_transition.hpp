@@ -6,9 +6,11 @@
 
 namespace deixis {
 
-/// Settings for detecting and smoothing a switch. A target that moves less
-/// than `switch_distance_metres` in one frame is followed as is (a moving
-/// object, or a session that already interpolates).
+/// Settings for detecting and smoothing a switch. A switch is a jump: the
+/// target lands more than `switch_distance_metres` away from where its last
+/// two frames' motion predicts it. A still or steadily moving target (a moving
+/// object, or a session that already interpolates its transitions) is
+/// followed as is. While a glide runs, it ends on the latest request.
 struct TargetTransitionSettings {
   float switch_distance_metres = 0.05f;
   int transition_frames = 15;  ///< 0.5 s at 30 fps
@@ -27,14 +29,21 @@ class TargetTransition {
   void update(const Eigen::Vector3f& user_world, const Eigen::Vector3f& avatar_world) noexcept {
     if (!started_) {
       started_ = true;
-      user_ = to_user_ = user_world;
-      avatar_ = to_avatar_ = avatar_world;
+      user_ = to_user_ = previous_user_ = user_world;
+      avatar_ = to_avatar_ = previous_avatar_ = avatar_world;
       remaining_ = 0;
       return;
     }
-    const bool switched = (user_world - to_user_).norm() > settings_.switch_distance_metres ||
-                          (avatar_world - to_avatar_).norm() > settings_.switch_distance_metres;
-    if (switched && settings_.transition_frames > 0) {
+    // Constant-velocity prediction from the requests of the last two frames.
+    const Eigen::Vector3f predicted_user = 2.0f * to_user_ - previous_user_;
+    const Eigen::Vector3f predicted_avatar = 2.0f * to_avatar_ - previous_avatar_;
+    const bool switched = (user_world - predicted_user).norm() > settings_.switch_distance_metres ||
+                          (avatar_world - predicted_avatar).norm() > settings_.switch_distance_metres;
+    previous_user_ = to_user_;
+    previous_avatar_ = to_avatar_;
+    // A glide under way is not restarted: it heads for the latest request,
+    // which also keeps a steady ramp's first frame from re-triggering it.
+    if (switched && remaining_ == 0 && settings_.transition_frames > 0) {
       from_user_ = user_;
       from_avatar_ = avatar_;
       remaining_ = settings_.transition_frames;
@@ -64,6 +73,7 @@ class TargetTransition {
   Eigen::Vector3f user_ = Eigen::Vector3f::Zero(), avatar_ = Eigen::Vector3f::Zero();
   Eigen::Vector3f from_user_ = Eigen::Vector3f::Zero(), from_avatar_ = Eigen::Vector3f::Zero();
   Eigen::Vector3f to_user_ = Eigen::Vector3f::Zero(), to_avatar_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f previous_user_ = Eigen::Vector3f::Zero(), previous_avatar_ = Eigen::Vector3f::Zero();
 };
 
 }  // namespace deixis

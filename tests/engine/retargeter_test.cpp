@@ -144,6 +144,19 @@ TEST_CASE("a target switch glides linearly for user and avatar alike", "[engine]
   // A slowly moving target is followed as is.
   tr.update(u1 + Eigen::Vector3f(0.01f, 0, 0), a1);
   CHECK(tr.user().isApprox(u1 + Eigen::Vector3f(0.01f, 0, 0)));
+
+  // A fast but steady move (a session that interpolates its own transition,
+  // 9 cm per frame) is followed as is after its first frame, with no lag.
+  TargetTransition ramp(settings);
+  const Eigen::Vector3f step(0.09f, 0, 0);
+  ramp.update(u0, a0);
+  ramp.update(u0, a0);
+  for (int k = 1; k <= 20; ++k) ramp.update(u0 + float(k) * step, a0);
+  CHECK_FALSE(ramp.in_transition());
+  CHECK(ramp.user().isApprox(u0 + 20.0f * step));
+  // ... and a jump after it still glides.
+  ramp.update(u1 + Eigen::Vector3f(0, 1, 0), a0);
+  CHECK(ramp.in_transition());
 }
 
 TEST_CASE("a left-handed user through the right-handed model: the mirrored take gives the mirrored answer",
