@@ -11,7 +11,7 @@
 #include "devices/vive_driver.hpp"
 #include "report_builders.hpp"
 
-#include "alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 
 using namespace deixis::devices;
 using namespace deixis::testing;

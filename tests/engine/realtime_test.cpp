@@ -4,72 +4,20 @@
 #define EIGEN_RUNTIME_NO_MALLOC 1
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <dlfcn.h>
-#include <new>
 #include <pthread.h>
 
 #include "engine/retargeter.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/random_model.hpp"
 #include "support/synthetic_session.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<long> g_locks{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  ++g_allocations;
-  const std::size_t al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
-}
-// Every form is replaced, so that each delete meets a new of its own family.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  const std::size_t al = static_cast<std::size_t>(a);
-  return std::aligned_alloc(al, (n + al - 1) / al * al);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-
-extern "C" int pthread_mutex_lock(pthread_mutex_t* m) {
-  ++g_locks;
-  using Fn = int (*)(pthread_mutex_t*);
-  static Fn real = reinterpret_cast<Fn>(dlsym(RTLD_NEXT, "pthread_mutex_lock"));
-  return real(m);
-}
+using deixis::testing::g_allocations;
+using deixis::testing::g_locks;
 
 using namespace deixis;
 
 TEST_CASE("the counters see allocations and locks (the test can fail)", "[realtime]") {
+  deixis::testing::g_counting = true;
   const long a0 = g_allocations, l0 = g_locks;
   // A direct call (a new-expression may be elided by the optimiser).
   void* volatile p = ::operator new(64);
@@ -82,6 +30,7 @@ TEST_CASE("the counters see allocations and locks (the test can fail)", "[realti
 }
 
 TEST_CASE("Retargeter::step allocates nothing, locks nothing, throws nothing", "[realtime]") {
+  deixis::testing::g_counting = true;
   const auto model = testing::random_model(31);
   RetargeterConfig c;
   c.user_root_world.origin_world = Eigen::Vector3f(0, 1.6f, 0);
@@ -108,6 +57,7 @@ TEST_CASE("Retargeter::step allocates nothing, locks nothing, throws nothing", "
 }
 
 TEST_CASE("the bare window forward allocates nothing", "[realtime]") {
+  deixis::testing::g_counting = true;
   const auto model = testing::random_model(32);
   InputWindow user = InputWindow::Constant(0.5f), avatar = InputWindow::Constant(0.25f);
   ForwardScratch s;
