@@ -39,8 +39,9 @@ class Body:
 
     @property
     def tip_in_hand(self):
-        """Index fingertip in the wrist's frame (columns r, u, f)."""
-        return np.array([0.0, -0.015, 0.165]) * self.s
+        """Index fingertip in the wrist's frame (columns r, u, f): along the right
+        axis, as in the official checkpoints' outputs (ik/README.md)."""
+        return np.array([0.165, -0.015, 0.0]) * self.s
 
     @property
     def rest_tip(self):

@@ -54,7 +54,7 @@ class Style:
     idle_after_s: float
     end_s: float
     transition_s: float
-    roll_deg: float         # hand roll about its forward axis at the CS
+    roll_deg: float         # hand roll about the finger axis at the CS
     bend_point_deg: float   # wrist flexion when pointing
     bend_touch_deg: float   # wrist flexion when touching
     reach_frac: float       # pointing: fingertip distance from shoulder / arm length
@@ -179,8 +179,10 @@ def arc_vector(p0, p1, style, side_sign=1.0):
 
 
 def hand_rotations(tip, shoulder, activation, style, touching):
-    """Wrist frames (columns r, u, f): forward along shoulder->tip, bent and rolled."""
-    f = normalize(tip - shoulder)
+    """Wrist frames (columns r, u, f) in the official checkpoints' hand convention
+    (Unity's right hand): r along the fingers (shoulder->tip, bent and rolled),
+    u out of the back of the hand, f = r x u towards the thumb."""
+    f = normalize(tip - shoulder)  # the finger axis, built as a forward axis below
     # Reference up: back of the hand forward at rest (arm down), up when pointing ahead.
     ref = normalize(np.stack([np.zeros(len(f)), 1.0 + f[:, 1], -f[:, 1]], axis=1))
     u = normalize(ref - np.sum(ref * f, axis=1, keepdims=True) * f)
@@ -190,8 +192,8 @@ def hand_rotations(tip, shoulder, activation, style, touching):
     roll = np.radians(style.roll_deg) * activation
     side = np.cross(u, f)
     u = u * np.cos(roll)[:, None] + side * np.sin(roll)[:, None]
-    r = np.cross(u, f)
-    return np.stack([r, u, f], axis=-1)
+    # The finger axis becomes the frame's right axis; forward = right x up.
+    return np.stack([f, u, -np.cross(u, f)], axis=-1)
 
 
 def small_rotations(n, sigma_rad, rng):

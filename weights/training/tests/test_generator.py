@@ -17,6 +17,22 @@ def distance_to_ray(point, origin, through):
     return np.linalg.norm(v - np.sum(v * d, axis=-1, keepdims=True) * d, axis=-1)
 
 
+class HandFrame(unittest.TestCase):
+    """The hand frame of the official checkpoints (and of ik/'s default skeleton):
+    right axis along the fingers, up out of the back of the hand, r = u x f."""
+
+    def test_fingers_along_right_axis_and_frame_proper(self):
+        body = Body(1.70)
+        take = g.generate_take(body, g.TRAINING_STYLE, 'point_one', [np.array([0.3, -0.1, 1.5])],
+                               np.random.default_rng(0), noise=False)
+        r = quat_to_matrix(take.hand_quat)
+        to_tip = normalize(take.tip - take.hand_pos)
+        along = np.einsum('ni,ni->n', r[:, :, 0], to_tip)
+        self.assertGreater(along.min(), 0.99)   # the fingertip lies on the right axis (0.165 vs 0.015 m)
+        np.testing.assert_allclose(np.cross(r[:, :, 1], r[:, :, 2]), r[:, :, 0], atol=1e-6)
+        np.testing.assert_allclose(np.linalg.det(r), 1.0, atol=1e-6)
+
+
 class CompletionStates(unittest.TestCase):
     """The CS definitions of section 3.1, to 1 mm, on every Hold frame (before noise)."""
 
