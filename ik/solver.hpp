@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "ccd.hpp"
+#include "closure.hpp"
 #include "effectors.hpp"
 #include "fabrik.hpp"
 #include "pose.hpp"
@@ -25,7 +26,8 @@ namespace deixis::ik {
 // throws. Run() solves the finger first with the wrist pinned at the hand target
 // (the wrist takes the hand rotation, the finger the rest of the way to the tip),
 // moves the wrist goal by whatever the finger cannot reach, then solves the body
-// for the head and wrist goals with the selected algorithm.
+// for the head and wrist goals: tracking from the warm start, the selected
+// algorithm where tracking does not converge, closure at the end.
 struct IkJob {
   const Skeleton* skeleton = nullptr;        // not owned; built (valid) skeleton
   Effectors effectors;                       // targets in the avatar's root frame
@@ -64,6 +66,8 @@ struct IkJob {
     if (!(std::isfinite(s.head_weight) && std::isfinite(s.hand_weight) && s.head_weight >= 0.0f &&
           s.hand_weight >= 0.0f && s.head_weight + s.hand_weight > 0.0f))
       return bad("settings.head_weight / hand_weight must be >= 0 with a positive sum");
+    if (!(s.tracking_steps >= 0 && s.tracking_steps <= 1000)) return bad("settings.tracking_steps is outside 0..1000");
+    if (!(s.closure_steps >= 0 && s.closure_steps <= 1000)) return bad("settings.closure_steps is outside 0..1000");
     if (!(std::isfinite(s.chest_stiffness) && s.chest_stiffness >= 0.0f))
       return bad("settings.chest_stiffness must be >= 0");
     if (!(std::isfinite(s.orientation_weight) && s.orientation_weight >= 0.0f))
@@ -105,8 +109,11 @@ struct IkJob {
     w.rot[s.wrist] = t.wrist_rotation;
     w.pos[s.wrist] = t.hand_position;
     w.chain_fk(f, 1);
+    const float finger_tolerance = 0.25f * settings.tolerance_m;
+    const int finger_tracking =
+        warm ? detail::finger_closure_steps(w, t.tip_position, finger_tolerance, settings.tracking_steps) : 0;
     float finger_error = (w.pos[s.tip] - t.tip_position).norm();
-    for (int it = 0; it < max_iterations && finger_error > 0.25f * settings.tolerance_m; ++it) {
+    for (int it = 0; it < max_iterations && finger_error > finger_tolerance; ++it) {
       w.begin_iteration();
       if (settings.algorithm == Algorithm::fabrik)
         detail::fabrik_finger_iteration(w, t.tip_position);
@@ -116,10 +123,18 @@ struct IkJob {
       if (finger_error - e < 1e-7f) break;  // out of reach or at a limit: no more to gain
       finger_error = e;
     }
+    if (finger_error > finger_tolerance)
+      detail::finger_closure_steps(w, t.tip_position, finger_tolerance, settings.closure_steps);
+    (void)finger_tracking;
     t.wrist_position = t.hand_position + (t.tip_position - w.pos[s.tip]);
 
-    // Body, keeping the best pose seen.
+    // Body. A warm start is tracked first: a few least-squares steps from the
+    // previous pose (closure.hpp) follow targets that moved a little with the
+    // smallest joint motion. Where that does not converge (a cold start, a jump
+    // of the targets, a limit in the way), the selected algorithm finds the
+    // posture from there, keeping the best pose seen, and the closure finishes.
     w.fk();
+    const int tracking = warm ? detail::closure_steps(w, t, settings.tracking_steps, true) : 0;
     bool converged = false;
     float best = detail::cost(w, t, converged);
     Eigen::Quaternionf best_local[kMaxJoints];
@@ -148,6 +163,7 @@ struct IkJob {
     }
     for (int j = 0; j < s.joint_count; ++j) w.local[j] = best_local[j];
     w.fk();
+    const int closure = converged ? 0 : detail::closure_steps(w, t, settings.closure_steps);
 
     SkeletonPose& out = *output;
     for (int j = 0; j < s.joint_count; ++j) out.local_rotation[static_cast<size_t>(j)] = w.local[j];
@@ -155,6 +171,8 @@ struct IkJob {
     if (residual) {
       *residual = detail::measure(w, t);
       residual->iterations = iterations;
+      residual->tracking_steps = tracking;
+      residual->closure_steps = closure;
       bool ok = false;
       detail::cost(w, t, ok);
       residual->converged = ok;

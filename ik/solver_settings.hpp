@@ -15,6 +15,12 @@ struct SolverSettings {
   // Body iterations per solve (the finger gets as many); 0 picks the algorithm's
   // default: kFabrikIterations or kCcdIterations (CCD converges more slowly).
   int max_iterations = 0;
+  // Damped least-squares steps on all body joints at once (ik/closure.hpp).
+  // Tracking: from the warm start, before the algorithm, which then runs only if
+  // they leave the targets unmet. Closure: after the algorithm, when its
+  // iterations leave the targets unmet. 0: none.
+  int tracking_steps = 16;
+  int closure_steps = 16;
   float tolerance_m = 2e-4f;             // stop when every effector is this close...
   float tolerance_rad = deg_to_rad(0.2f);  // ...and head and hand rotations this close
   float max_step_rad = deg_to_rad(25.0f);  // largest change of one joint in one iteration
@@ -38,6 +44,8 @@ struct IkResidual {
   float head_rotation_rad = 0.0f;
   float hand_rotation_rad = 0.0f;
   int iterations = 0;             // body iterations run
+  int tracking_steps = 0;         // tracking steps run before them (warm start)
+  int closure_steps = 0;          // closure steps run after them
   bool converged = false;         // every term within tolerance
 };
 

@@ -109,6 +109,11 @@ struct Work {
       const float tw = twist_now + sense * a;
       return std::max(0.0f, std::max(lim.min_rad[t] - tw, tw - lim.max_rad[t]));
     };
+    // A goal more than a quarter turn off the bend side: the hinge cannot bend
+    // back, so the nearest plane that holds the goal (with the hinge at its
+    // straight end) beats a half turn of the parent that would flip it.
+    if (angle > 0.5f * kPi) angle -= kPi;
+    if (angle < -0.5f * kPi) angle += kPi;
     const float other = angle > 0.0f ? angle - 2.0f * kPi : angle + 2.0f * kPi;
     if (outside(other) < outside(angle)) angle = other;
     // Nearly straight, the plane is ill-defined: turn only in proportion to the bend
@@ -124,16 +129,23 @@ struct Work {
   }
   // Give joint j the root-frame rotation `target` as far as its limits allow.
   void orient(int j, const Eigen::Quaternionf& target) { set_local(j, parent_rot(j).conjugate() * target); }
-  // Move the twist that effector joint e would need about its bone into e's parent
-  // (the forearm takes the hand's roll, the neck the head's), which leaves e's
-  // position where it is.
+  // Move the twist that effector joint e would need about its bone beyond its own
+  // twist range into e's parent (the forearm takes what the wrist cannot roll),
+  // which leaves e's position where it is. Only the excess: a twist the wrist
+  // can take stays where the last frame put it.
   void absorb_twist(int e, const Eigen::Quaternionf& target) {
     const int p = s.parent[e];
     const Eigen::Vector3f axis = s.offset_parent[e] / s.bone_length[e];
     // Only along the parent's own twist axis (the forearm), where it is a twist.
     if (std::abs(axis[s.limits[p].twist_axis]) < 0.95f) return;
+    const int t = s.limits[e].twist_axis;
+    if (std::abs(axis[t]) < 0.95f) return;
     const Eigen::Quaternionf need = rot[p].conjugate() * target;
-    set_local(p, local[p] * twist_about(need, axis));
+    const float twist = swing_twist_angles(need, t)[t];
+    const JointLimits& lim = s.limits[e];
+    const float keep = std::clamp(twist, 0.8f * lim.min_rad[t], 0.8f * lim.max_rad[t]);
+    if (twist == keep) return;
+    set_local(p, local[p] * Eigen::Quaternionf(Eigen::AngleAxisf(twist - keep, Eigen::Vector3f::Unit(t))));
     pos[e] = pos[p] + rot[p] * s.offset_parent[e];
     rot[e] = rot[p] * local[e];
   }

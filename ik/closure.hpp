@@ -1,0 +1,182 @@
+// Closure: the last millimetres and degrees after FABRIK or CCD (internal; use
+// IkJob). FABRIK and CCD move one joint or one bone at a time; where head and
+// hand pull the shared spine in different directions, or an orientation needs
+// twist from several joints at once (the head's yaw from spine, neck and head;
+// the hand's roll from the upper arm and the forearm), they settle a few
+// millimetres or degrees short. A few damped least-squares (Levenberg-Marquardt)
+// steps on all body joints at once close that gap: the step is the smallest
+// joint motion that reduces the head and wrist errors (position and rotation,
+// 12 rows) together, clamped to the limits, accepted only if it lowers the error.
+// Starting from the solver's pose, it only refines; it never picks the posture.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "joint_limits.hpp"
+#include "rotation_math.hpp"
+#include "solver_work.hpp"
+
+namespace deixis::ik::detail {
+
+// Radians to metres in the error vector: 1 degree weighs as 1.7 mm.
+constexpr float kClosureLeverM = 0.1f;
+// Trunk joints move at this weight relative to the branches: the spine bends
+// only as much as the head and arm need.
+constexpr float kClosureTrunkWeight = 0.5f;
+
+using ClosureError = Eigen::Matrix<float, 12, 1>;
+
+struct ClosureJoints {
+  int joint[kMaxJoints];
+  bool moves_head[kMaxJoints];
+  bool moves_wrist[kMaxJoints];
+  float weight[kMaxJoints];
+  int count = 0;
+
+  explicit ClosureJoints(const Skeleton& s) {
+    for (int k = 0; k < s.trunk.size; ++k) add(s.trunk.joints[k], true, true, kClosureTrunkWeight);
+    for (int k = 1; k < s.head_branch.size; ++k) add(s.head_branch.joints[k], true, false, 1.0f);
+    for (int k = 1; k < s.arm_branch.size; ++k) add(s.arm_branch.joints[k], false, true, 1.0f);
+  }
+  void add(int j, bool head, bool wrist, float w) {
+    joint[count] = j;
+    moves_head[count] = head;
+    moves_wrist[count] = wrist;
+    weight[count] = w;
+    ++count;
+  }
+};
+
+// Head position, head rotation, wrist position, wrist rotation (root frame;
+// rotations as rotation vectors times the lever).
+inline ClosureError closure_error(const Work& w, const JointTargets& t) {
+  const Skeleton& s = w.s;
+  ClosureError e;
+  e.segment<3>(0) = t.head_position - w.pos[s.head];
+  e.segment<3>(3) = kClosureLeverM * rotation_vector(t.head_rotation * w.rot[s.head].conjugate());
+  e.segment<3>(6) = t.wrist_position - w.pos[s.wrist];
+  e.segment<3>(9) = kClosureLeverM * rotation_vector(t.wrist_rotation * w.rot[s.wrist].conjugate());
+  return e;
+}
+
+// Runs up to `max_steps` accepted-or-rejected steps; leaves w at the best pose
+// (fk done). With `stop_when_slow`, also stops once two steps running have each
+// removed less than a fifth of the squared error: tracking hands over to the
+// algorithm when least squares is stuck (a limit, a far target), not merely slow.
+// Returns the steps taken.
+inline int closure_steps(Work& w, const JointTargets& t, int max_steps, bool stop_when_slow = false) {
+  const Skeleton& s = w.s;
+  const ClosureJoints cj(s);
+  Eigen::Quaternionf saved[kMaxJoints];
+  ClosureError e = closure_error(w, t);
+  float err2 = e.squaredNorm();
+  float mu = 1e-2f;
+  int steps = 0;
+  int slow = 0;
+  for (; steps < max_steps && slow < 2; ++steps) {
+    bool converged = false;
+    cost(w, t, converged);
+    if (converged) break;
+    // A = J W J^T, accumulated column by column (no dynamic-size matrices).
+    Eigen::Matrix<float, 12, 3> jac[kMaxJoints];
+    Eigen::Matrix<float, 12, 12> a = Eigen::Matrix<float, 12, 12>::Zero();
+    for (int k = 0; k < cj.count; ++k) {
+      const int j = cj.joint[k];
+      Eigen::Matrix<float, 12, 3>& jk = jac[k];
+      jk.setZero();
+      for (int axis = 0; axis < 3; ++axis) {
+        const Eigen::Vector3f u = Eigen::Vector3f::Unit(axis);
+        if (cj.moves_head[k]) {
+          jk.block<3, 1>(0, axis) = u.cross(w.pos[s.head] - w.pos[j]);
+          jk.block<3, 1>(3, axis) = kClosureLeverM * u;
+        }
+        if (cj.moves_wrist[k]) {
+          jk.block<3, 1>(6, axis) = u.cross(w.pos[s.wrist] - w.pos[j]);
+          jk.block<3, 1>(9, axis) = kClosureLeverM * u;
+        }
+      }
+      a.noalias() += cj.weight[k] * (jk * jk.transpose());
+    }
+    const float scale = a.trace() / 12.0f + 1e-9f;
+    Eigen::Matrix<float, 12, 12> damped = a;
+    damped.diagonal().array() += mu * scale;
+    const ClosureError y = damped.ldlt().solve(e);
+    if (!y.allFinite()) break;
+
+    for (int j = 0; j < s.joint_count; ++j) saved[j] = w.local[j];
+    for (int k = 0; k < cj.count; ++k) {
+      const int j = cj.joint[k];
+      const Eigen::Vector3f delta_root = cj.weight[k] * (jac[k].transpose() * y);
+      const Eigen::Vector3f delta_joint = w.rot[j].conjugate() * delta_root;
+      const Eigen::Quaternionf step = quaternion_from_rotation_vector(delta_joint);
+      w.local[j] = clamp_to_limits((w.local[j] * step).normalized(), s.limits[j]);
+    }
+    w.fk();
+    const ClosureError e_new = closure_error(w, t);
+    const float err2_new = e_new.squaredNorm();
+    const bool gained = err2_new < err2;
+    if (stop_when_slow) slow = gained && err2_new < 0.8f * err2 ? 0 : slow + 1;
+    if (gained) {
+      e = e_new;
+      err2 = err2_new;
+      mu = std::max(1e-5f, mu * 0.3f);
+    } else {
+      for (int j = 0; j < s.joint_count; ++j) w.local[j] = saved[j];
+      w.fk();
+      mu *= 10.0f;
+      if (mu > 1e4f) break;
+    }
+  }
+  return steps;
+}
+
+// The same for the finger with the wrist pinned (w.pos / w.rot of the wrist set):
+// the fingertip's position, 3 rows, over the finger's joints. Leaves the finger's
+// FK done; returns the steps taken.
+inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float tolerance_m, int max_steps) {
+  const Skeleton& s = w.s;
+  const Chain& f = s.finger;
+  const int tip = f.back();
+  Eigen::Quaternionf saved[kMaxChain];
+  float err2 = (tip_goal - w.pos[tip]).squaredNorm();
+  float mu = 1e-2f;
+  int steps = 0;
+  for (; steps < max_steps && err2 > tolerance_m * tolerance_m; ++steps) {
+    Eigen::Matrix3f jac[kMaxChain];
+    Eigen::Matrix3f a = Eigen::Matrix3f::Zero();
+    for (int k = 1; k + 1 < f.size; ++k) {  // f[0], the wrist, is pinned
+      const Eigen::Vector3f lever = w.pos[tip] - w.pos[f.joints[k]];
+      // Columns: the tip's motion for a turn about each root-frame axis.
+      jac[k] << 0.0f, lever.z(), -lever.y(), -lever.z(), 0.0f, lever.x(), lever.y(), -lever.x(), 0.0f;
+      a.noalias() += jac[k] * jac[k].transpose();
+    }
+    Eigen::Matrix3f damped = a;
+    damped.diagonal().array() += mu * (a.trace() / 3.0f + 1e-12f);
+    const Eigen::Vector3f y = damped.ldlt().solve(tip_goal - w.pos[tip]);
+    if (!y.allFinite()) break;
+    for (int k = 1; k + 1 < f.size; ++k) {
+      const int j = f.joints[k];
+      saved[k] = w.local[j];
+      const Eigen::Vector3f delta_joint = w.rot[j].conjugate() * (jac[k].transpose() * y);
+      w.local[j] = clamp_to_limits((w.local[j] * quaternion_from_rotation_vector(delta_joint)).normalized(), s.limits[j]);
+    }
+    w.chain_fk(f, 1);
+    const float err2_new = (tip_goal - w.pos[tip]).squaredNorm();
+    if (err2_new < err2) {
+      err2 = err2_new;
+      mu = std::max(1e-5f, mu * 0.3f);
+    } else {
+      for (int k = 1; k + 1 < f.size; ++k) w.local[f.joints[k]] = saved[k];
+      w.chain_fk(f, 1);
+      mu *= 10.0f;
+      if (mu > 1e4f) break;
+    }
+  }
+  return steps;
+}
+
+}  // namespace deixis::ik::detail
