@@ -18,6 +18,8 @@
 
 #include "joint_limits.hpp"
 #include "rotation_math.hpp"
+#include "ccd.hpp"
+#include "fabrik.hpp"
 #include "solver_work.hpp"
 
 namespace deixis::ik::detail {
@@ -177,6 +179,75 @@ inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float 
     }
   }
   return steps;
+}
+
+// The selected algorithm's iterations from w's pose, keeping the best pose seen,
+// then the closure. Leaves w at the result (fk done); true if converged.
+inline bool solve_body(Work& w, const JointTargets& t, int max_iterations, int& iterations, int& closure) {
+  const Skeleton& s = w.s;
+  bool converged = false;
+  float best = cost(w, t, converged);
+  Eigen::Quaternionf best_local[kMaxJoints];
+  for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+  int stalled = 0;
+  float previous = best;
+  iterations = 0;
+  while (!converged && iterations < max_iterations) {
+    w.begin_iteration();
+    if (w.settings.algorithm == Algorithm::fabrik)
+      fabrik_body_iteration(w, t);
+    else
+      ccd_body_iteration(w, t);
+    ++iterations;
+    bool now_converged = false;
+    const float c = cost(w, t, now_converged);
+    if (c < best) {
+      best = c;
+      converged = now_converged;
+      for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+    }
+    // Stop once an iteration no longer gains a micrometre, three times running.
+    stalled = previous - c < 1e-6f ? stalled + 1 : 0;
+    previous = c;
+    if (stalled >= 3) break;
+  }
+  for (int j = 0; j < s.joint_count; ++j) w.local[j] = best_local[j];
+  w.fk();
+  closure = converged ? 0 : closure_steps(w, t, w.settings.closure_steps);
+  if (closure > 0) cost(w, t, converged);
+  return converged;
+}
+
+inline bool in_chain(const Chain& c, int j) {
+  for (int k = 0; k < c.size; ++k)
+    if (c.joints[k] == j) return true;
+  return false;
+}
+
+// The joint of chain c (past its first) with the widest twist range: the upper arm.
+inline int widest_twist_joint(const Skeleton& s, const Chain& c) {
+  int best = -1;
+  float span = 0.0f;
+  for (int k = 1; k + 1 < c.size; ++k) {
+    const JointLimits& l = s.limits[c.joints[k]];
+    const float sp = l.max_rad[l.twist_axis] - l.min_rad[l.twist_axis];
+    if (sp > span) {
+      span = sp;
+      best = c.joints[k];
+    }
+  }
+  return best;
+}
+
+constexpr int kColdRestartSeeds = 2;
+
+// Restart seed k: the upper arm turned about its bone by +90 / -90 degrees (within limits).
+inline void seed_upper_arm(Work& w, int upper, int k) {
+  if (upper < 0) return;
+  const JointLimits& l = w.s.limits[upper];
+  const float angle = (k == 0 ? 0.5f : -0.5f) * kPi;
+  w.local[upper] = clamp_to_limits(
+      w.local[upper] * Eigen::Quaternionf(Eigen::AngleAxisf(angle, Eigen::Vector3f::Unit(l.twist_axis))), l);
 }
 
 }  // namespace deixis::ik::detail

@@ -68,6 +68,7 @@ struct IkJob {
       return bad("settings.head_weight / hand_weight must be >= 0 with a positive sum");
     if (!(s.tracking_steps >= 0 && s.tracking_steps <= 1000)) return bad("settings.tracking_steps is outside 0..1000");
     if (!(s.closure_steps >= 0 && s.closure_steps <= 1000)) return bad("settings.closure_steps is outside 0..1000");
+    if (!(s.cold_restarts >= 0 && s.cold_restarts <= 2)) return bad("settings.cold_restarts is outside 0..2");
     if (!(std::isfinite(s.chest_stiffness) && s.chest_stiffness >= 0.0f))
       return bad("settings.chest_stiffness must be >= 0");
     if (!(std::isfinite(s.orientation_weight) && s.orientation_weight >= 0.0f))
@@ -136,34 +137,37 @@ struct IkJob {
     w.fk();
     const int tracking = warm ? detail::closure_steps(w, t, settings.tracking_steps, true) : 0;
     bool converged = false;
-    float best = detail::cost(w, t, converged);
-    Eigen::Quaternionf best_local[kMaxJoints];
-    for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
-    int iterations = 0;
-    int stalled = 0;
-    float previous = best;
-    while (!converged && iterations < max_iterations) {
-      w.begin_iteration();
-      if (settings.algorithm == Algorithm::fabrik)
-        detail::fabrik_body_iteration(w, t);
-      else
-        detail::ccd_body_iteration(w, t);
-      ++iterations;
-      bool now_converged = false;
-      const float c = detail::cost(w, t, now_converged);
-      if (c < best) {
-        best = c;
-        converged = now_converged;
-        for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+    detail::cost(w, t, converged);
+    int iterations = 0, closure = 0;
+    if (!converged) converged = detail::solve_body(w, t, max_iterations, iterations, closure);
+    // A cold start can settle in a local minimum: the arm twisted the wrong way
+    // round, so that the hand's rotation cannot be met. Try again from the upper
+    // arm turned a quarter turn either way about its bone, and keep the best.
+    if (!converged && !warm && settings.cold_restarts > 0) {
+      Eigen::Quaternionf best_local[kMaxJoints];
+      for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+      bool ignored = false;
+      float best = detail::cost(w, t, ignored);
+      const int upper = detail::widest_twist_joint(s, s.arm_branch);
+      for (int k = 0; k < settings.cold_restarts && k < detail::kColdRestartSeeds && !converged; ++k) {
+        for (int j = 0; j < s.joint_count; ++j)
+          if (!s.is_leaf(j) && !detail::in_chain(s.finger, j)) w.local[j] = clamp_to_limits(Eigen::Quaternionf::Identity(), s.limits[j]);
+        detail::seed_upper_arm(w, upper, k);
+        w.fk();
+        int it = 0, cl = 0;
+        const bool ok = detail::solve_body(w, t, max_iterations, it, cl);
+        iterations += it;
+        closure += cl;
+        const float c = detail::cost(w, t, ignored);
+        if (c < best) {
+          best = c;
+          converged = ok;
+          for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
+        }
       }
-      // Stop once an iteration no longer gains a micrometre, three times running.
-      stalled = previous - c < 1e-6f ? stalled + 1 : 0;
-      previous = c;
-      if (stalled >= 3) break;
+      for (int j = 0; j < s.joint_count; ++j) w.local[j] = best_local[j];
+      w.fk();
     }
-    for (int j = 0; j < s.joint_count; ++j) w.local[j] = best_local[j];
-    w.fk();
-    const int closure = converged ? 0 : detail::closure_steps(w, t, settings.closure_steps);
 
     SkeletonPose& out = *output;
     for (int j = 0; j < s.joint_count; ++j) out.local_rotation[static_cast<size_t>(j)] = w.local[j];

@@ -21,6 +21,9 @@ struct SolverSettings {
   // iterations leave the targets unmet. 0: none.
   int tracking_steps = 16;
   int closure_steps = 16;
+  // Cold starts (no warm start, or deterministic) that do not converge are run
+  // again from this many other seeds (the upper arm turned +-90 degrees); 0..2.
+  int cold_restarts = 2;
   float tolerance_m = 2e-4f;             // stop when every effector is this close...
   float tolerance_rad = deg_to_rad(0.2f);  // ...and head and hand rotations this close
   float max_step_rad = deg_to_rad(25.0f);  // largest change of one joint in one iteration

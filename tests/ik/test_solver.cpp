@@ -62,38 +62,78 @@ TEST_CASE("solved pose re-composes: residual agrees with forward kinematics of t
 
 TEST_CASE("reachable targets along a motion are met within 1 mm and 1 degree", "[ik][solver]") {
   // Targets: forward kinematics of a motion through natural poses (joint-space
-  // blends), solved frame by frame with warm start, as in a live session.
+  // blends, 30 frames from one pose to the next), solved frame by frame with
+  // warm start, as in a live session. Five motions of 360 frames.
   const Skeleton s = default_skeleton();
   const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
-  std::mt19937 rng(11);
-  SkeletonPose a = test::natural_pose(s, rng);
-  SkeletonPose previous;
-  bool have_previous = false;
   int frames = 0, met = 0;
-  float worst_tip = 0.0f;
-  for (int segment = 0; segment < 12; ++segment) {
-    const SkeletonPose b = test::natural_pose(s, rng);
-    for (int f = 0; f < 30; ++f) {
-      const Effectors e = test::effectors_of(s, test::blend(s, a, b, static_cast<float>(f) / 30.0f));
-      const Solve r = solve(s, e, alg, have_previous ? &previous : nullptr);
-      previous = r.pose;
-      have_previous = true;
-      ++frames;
-      met += meets(r.residual) ? 1 : 0;
-      worst_tip = std::max(worst_tip, r.residual.tip_m);
+  float worst_tip = 0.0f, worst_rotation = 0.0f;
+  for (unsigned seed = 11; seed < 16; ++seed) {
+    std::mt19937 rng(seed);
+    SkeletonPose a = test::natural_pose(s, rng);
+    SkeletonPose previous;
+    bool have_previous = false;
+    for (int segment = 0; segment < 12; ++segment) {
+      const SkeletonPose b = test::natural_pose(s, rng);
+      for (int f = 0; f < 30; ++f) {
+        const Effectors e = test::effectors_of(s, test::blend(s, a, b, static_cast<float>(f) / 30.0f));
+        const Solve r = solve(s, e, alg, have_previous ? &previous : nullptr);
+        previous = r.pose;
+        have_previous = true;
+        ++frames;
+        met += meets(r.residual) ? 1 : 0;
+        worst_tip = std::max(worst_tip, r.residual.tip_m);
+        worst_rotation = std::max({worst_rotation, r.residual.head_rotation_rad, r.residual.hand_rotation_rad});
+      }
+      a = b;
     }
-    a = b;
   }
-  std::printf("%s: %d of %d frames within 1 mm / 1 deg, worst fingertip %.2f mm\n", name_of(alg), met, frames,
-              worst_tip * 1000.0f);
+  std::printf("%s: %d of %d frames within 1 mm / 1 deg, worst fingertip %.2f mm, worst rotation %.2f deg\n",
+              name_of(alg), met, frames, worst_tip * 1000.0f, rad_to_deg(worst_rotation));
+  CHECK(met == frames);
+}
+
+TEST_CASE("a natural motion moves the joints about as smoothly as the motion itself", "[ik][solver]") {
+  // The same kind of motion, ten of them: no joint of the solved pose may move
+  // much more between frames than the motion's own joints do (at most 4.3 deg
+  // per frame here).
+  const Skeleton s = default_skeleton();
+  const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
+  int frames = 0, over_10 = 0;
+  float worst = 0.0f, worst_truth = 0.0f;
+  for (unsigned seed = 100; seed < 110; ++seed) {
+    std::mt19937 rng(seed);
+    SkeletonPose a = test::natural_pose(s, rng), previous, previous_truth;
+    bool have_previous = false;
+    for (int segment = 0; segment < 12; ++segment) {
+      const SkeletonPose b = test::natural_pose(s, rng);
+      for (int f = 0; f < 30; ++f) {
+        const SkeletonPose truth = test::blend(s, a, b, static_cast<float>(f) / 30.0f);
+        const Solve r = solve(s, test::effectors_of(s, truth), alg, have_previous ? &previous : nullptr);
+        if (have_previous) {
+          const float d = test::largest_joint_change(s, previous, r.pose, nullptr);
+          worst = std::max(worst, d);
+          worst_truth = std::max(worst_truth, test::largest_joint_change(s, previous_truth, truth, nullptr));
+          over_10 += d > deg_to_rad(10.0f) ? 1 : 0;
+          ++frames;
+        }
+        previous = r.pose;
+        previous_truth = truth;
+        have_previous = true;
+      }
+      a = b;
+    }
+  }
+  std::printf("%s: largest joint change between frames %.1f deg (the motion's own: %.1f); %d of %d frames over 10 deg\n",
+              name_of(alg), rad_to_deg(worst), rad_to_deg(worst_truth), over_10, frames);
   if (alg == Algorithm::ccd) {
-    CHECK(met >= frames * 98 / 100);
-    CHECK(worst_tip < 0.005f);
+    CHECK(worst < worst_truth + deg_to_rad(1.0f));
   } else {
-    // FABRIK's known weakness (ik/README.md): in some stretches its twist
-    // choice drifts into a limit and it lags; measured 358 of 360, worst 7.6 mm.
-    CHECK(met >= frames * 97 / 100);
-    CHECK(worst_tip < 0.02f);
+    // FABRIK's known weakness (ik/README.md): where tracking hands over to it,
+    // its iteration can redistribute the arm's twist; measured 3 frames in
+    // 3590 over 10 deg, worst 19 deg.
+    CHECK(over_10 <= frames / 500);
+    CHECK(worst < deg_to_rad(30.0f));
   }
 }
 
@@ -108,7 +148,9 @@ TEST_CASE("reachable targets from a cold start are met within 1 mm and 1 degree"
     met += meets(r.residual) ? 1 : 0;
   }
   std::printf("%s: %d of %d cold-start natural poses within 1 mm / 1 deg\n", name_of(alg), met, cases);
-  CHECK(met >= cases * (alg == Algorithm::ccd ? 97 : 93) / 100);
+  // Cold starts can settle in a local minimum even after the restarts; measured
+  // on 2000 such poses: FABRIK 1997, CCD 1999.
+  CHECK(met >= cases - 2);
 }
 
 TEST_CASE("joint limits hold on every joint of every frame of a sweep", "[ik][solver]") {
@@ -207,7 +249,7 @@ TEST_CASE("unreachable targets give a straight chain towards the target", "[ik][
   const Eigen::Vector3f to_target = (e.tip_position_root - p[static_cast<size_t>(shoulder)]).normalized();
   const Eigen::Vector3f finger = (p[static_cast<size_t>(s.tip)] - p[static_cast<size_t>(wrist)]).normalized();
   INFO(name_of(alg) << " direction " << dir.transpose());
-  CHECK(rad_to_deg(std::acos(std::min(1.0f, upper.dot(fore)))) < 8.0f);        // elbow (nearly) straight
+  CHECK(rad_to_deg(std::acos(std::min(1.0f, upper.dot(fore)))) < 4.0f);        // elbow (nearly) straight
   CHECK(rad_to_deg(std::acos(std::min(1.0f, fore.dot(to_target)))) < 5.0f);    // arm towards the target
   CHECK(rad_to_deg(std::acos(std::min(1.0f, finger.dot(to_target)))) < 12.0f);  // hand and finger too
   // Nearer than the reach it had at rest, and no further from the target than straight.
