@@ -13,6 +13,6 @@ if(TARGET deixis_devices)
   target_compile_definitions(bench_devices PRIVATE DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}")
 endif()
 
-# IK: one FABRIK / CCD solve, warm (pointing sweep) and cold (bench/README.md, "## IK").
+# IK: one FABRIK / CCD solve on four workloads (bench/README.md, "## IK").
 add_executable(bench_ik bench_ik.cpp)
-target_link_libraries(bench_ik PRIVATE benchmark::benchmark deixis::ik deixis_warnings)
+target_link_libraries(bench_ik PRIVATE benchmark::benchmark deixis::ik deixis::engine deixis::weights deixis_warnings)

@@ -1,18 +1,30 @@
 // IK benchmarks: one solve of each solver on the default skeleton.
-//  BM_IkSolve<FABRIK|CCD>/warm: a pointing sweep (the fingertip on an arc in front
-//    of the avatar, 1.5 mm steps, hand and head turned to it), each frame warm-
-//    started from the previous one, as in a live session.
-//  BM_IkSolve<FABRIK|CCD>/cold: natural reachable poses (test support), each solved
-//    from the rest pose (deterministic mode).
+//  BM_IkSolve<FABRIK|CCD>/session: the built-in model's end effectors on the demo
+//    session (examples/demo-session.csv's acts: three pointings, two touches,
+//    570 frames), each frame warm-started from the previous one: the workload of
+//    `deixis retarget`. Includes the target switches, where the network's hand
+//    moves up to 20 cm in a frame.
+//  BM_IkSolve<FABRIK|CCD>/natural: a motion through natural reachable poses (test
+//    support; 30 frames from one pose to the next), warm-started.
+//  BM_IkSolve<FABRIK|CCD>/sweep: a pointing sweep (the fingertip on an arc in
+//    front of the avatar, 1.5 mm steps, hand and head turned to it), warm-started.
+//  BM_IkSolve<FABRIK|CCD>/cold: natural reachable poses, each solved from the rest
+//    pose (deterministic mode): the first frame of a session.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
+#include "engine/network_output.hpp"
+#include "engine/retargeter.hpp"
 #include "ik/default_skeleton.hpp"
 #include "ik/effectors.hpp"
 #include "ik/solver.hpp"
+#include "weights/default_model.hpp"
 #include "../tests/ik/ik_test_support.hpp"
+#include "../tests/support/demo_session_acts.hpp"
 
 using namespace deixis::ik;
 
@@ -39,6 +51,42 @@ std::vector<Effectors> pointing_sweep() {
   return out;
 }
 
+std::vector<Effectors> session_targets() {
+  const deixis::weights::LoadResult model = deixis::weights::load_default_model();
+  if (!model) {
+    std::fprintf(stderr, "bench_ik: %s\n", model.error.c_str());
+    std::exit(2);
+  }
+  deixis::RetargeterConfig config;
+  config.user_root_world.origin_world = Eigen::Vector3f(0.0f, 1.6f, 0.0f);
+  const std::vector<deixis::testing::SyntheticFrame> frames = deixis::testing::synthetic_session(
+      deixis::testing::demo_session_acts(), config.user_root_world, config.avatar_root_world, 1.0f);
+  deixis::Retargeter retargeter(model.model, config);
+  std::vector<Effectors> out;
+  for (const auto& f : frames) {
+    retargeter.step(f.user, f.user_target_world, f.avatar_target_world);
+    Effectors e;
+    if (!effectors_from_network_output(retargeter.effectors().y.data(), e)) {
+      std::fprintf(stderr, "bench_ik: degenerate network output\n");
+      std::exit(2);
+    }
+    out.push_back(e);
+  }
+  return out;
+}
+
+std::vector<Effectors> natural_motion(const Skeleton& s) {
+  std::mt19937 rng(100);
+  std::vector<Effectors> out;
+  SkeletonPose a = test::natural_pose(s, rng);
+  for (int segment = 0; segment < 40; ++segment) {
+    const SkeletonPose b = test::natural_pose(s, rng);
+    for (int f = 0; f < 30; ++f) out.push_back(test::effectors_of(s, test::blend(s, a, b, static_cast<float>(f) / 30.0f)));
+    a = b;
+  }
+  return out;
+}
+
 std::vector<Effectors> natural_targets(const Skeleton& s) {
   std::mt19937 rng(5);
   std::vector<Effectors> out;
@@ -46,9 +94,15 @@ std::vector<Effectors> natural_targets(const Skeleton& s) {
   return out;
 }
 
-void solve_loop(benchmark::State& state, Algorithm alg, bool warm) {
+enum class Workload { session, natural, sweep, cold };
+
+void solve_loop(benchmark::State& state, Algorithm alg, Workload load) {
   const Skeleton s = default_skeleton();
-  const std::vector<Effectors> targets = warm ? pointing_sweep() : natural_targets(s);
+  const bool warm = load != Workload::cold;
+  const std::vector<Effectors> targets = load == Workload::session   ? session_targets()
+                                         : load == Workload::natural ? natural_motion(s)
+                                         : load == Workload::sweep   ? pointing_sweep()
+                                                                     : natural_targets(s);
   SkeletonPose pose;
   IkResidual residual;
   IkJob job;
@@ -62,28 +116,41 @@ void solve_loop(benchmark::State& state, Algorithm alg, bool warm) {
   job.effectors = targets[0];
   for (int i = 0; i < 20; ++i) job.Run();
   size_t i = 0;
-  long iterations = 0, solves = 0;
+  long iterations = 0, tracking = 0, solves = 0, converged = 0;
   for (auto _ : state) {
     job.effectors = targets[i];
     const bool ok = job.Run();
     benchmark::DoNotOptimize(ok);
     benchmark::DoNotOptimize(pose.position_world[static_cast<size_t>(s.tip)]);
     iterations += residual.iterations;
+    tracking += residual.tracking_steps;
+    converged += residual.converged ? 1 : 0;
     ++solves;
     i = i + 1 == targets.size() ? 0 : i + 1;
   }
-  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves ? solves : 1);
+  const double n = static_cast<double>(solves ? solves : 1);
+  state.counters["iterations"] = static_cast<double>(iterations) / n;
+  state.counters["tracking"] = static_cast<double>(tracking) / n;
+  state.counters["converged"] = static_cast<double>(converged) / n;
 }
 
-void BM_IkSolveFABRIK_warm(benchmark::State& state) { solve_loop(state, Algorithm::fabrik, true); }
-void BM_IkSolveCCD_warm(benchmark::State& state) { solve_loop(state, Algorithm::ccd, true); }
-void BM_IkSolveFABRIK_cold(benchmark::State& state) { solve_loop(state, Algorithm::fabrik, false); }
-void BM_IkSolveCCD_cold(benchmark::State& state) { solve_loop(state, Algorithm::ccd, false); }
+void BM_IkSolveFABRIK_session(benchmark::State& state) { solve_loop(state, Algorithm::fabrik, Workload::session); }
+void BM_IkSolveCCD_session(benchmark::State& state) { solve_loop(state, Algorithm::ccd, Workload::session); }
+void BM_IkSolveFABRIK_natural(benchmark::State& state) { solve_loop(state, Algorithm::fabrik, Workload::natural); }
+void BM_IkSolveCCD_natural(benchmark::State& state) { solve_loop(state, Algorithm::ccd, Workload::natural); }
+void BM_IkSolveFABRIK_sweep(benchmark::State& state) { solve_loop(state, Algorithm::fabrik, Workload::sweep); }
+void BM_IkSolveCCD_sweep(benchmark::State& state) { solve_loop(state, Algorithm::ccd, Workload::sweep); }
+void BM_IkSolveFABRIK_cold(benchmark::State& state) { solve_loop(state, Algorithm::fabrik, Workload::cold); }
+void BM_IkSolveCCD_cold(benchmark::State& state) { solve_loop(state, Algorithm::ccd, Workload::cold); }
 
 }  // namespace
 
-BENCHMARK(BM_IkSolveFABRIK_warm)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_IkSolveCCD_warm)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkSolveFABRIK_session)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkSolveCCD_session)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkSolveFABRIK_natural)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkSolveCCD_natural)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkSolveFABRIK_sweep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkSolveCCD_sweep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IkSolveFABRIK_cold)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IkSolveCCD_cold)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -44,6 +44,9 @@ void print_usage(std::FILE* out) {
                "                          adult skeleton at the avatar's height)\n"
                "  --ik ccd|fabrik         the IK solver for the upper body (default ccd)\n"
                "  --bvh FILE              also write the solved upper body as BVH (30 fps, avatar's room)\n"
+               "  --bvh-axes model|right-handed  the BVH's coordinates: the CSV's (default; left-handed, so\n"
+               "                          right-handed tools such as Blender show a mirror image) or\n"
+               "                          right-handed y-up with z negated (the right arm stays right)\n"
                "Yaw turns about +y; yaw 0 faces +z, yaw 90 faces +x.\n");
 }
 
@@ -85,6 +88,7 @@ void append_number(std::string& s, double v) {
 
 int run_retarget(int argc, char** argv) {
   std::string weights_path, out_path, session_path, skeleton_path, bvh_path;
+  deixis::ik::BvhOptions bvh_options;
   deixis::ik::Algorithm ik_algorithm = deixis::ik::Algorithm::ccd;  // the more robust of the two (ik/README.md)
   std::string user_root_text, avatar_root_text = "0,0,0,0";
   float user_height = deixis::kTrainingHeightMetres, avatar_height = -1.0f;
@@ -109,6 +113,11 @@ int run_retarget(int argc, char** argv) {
       if (!value(skeleton_path)) return fail("--skeleton needs a file");
     } else if (a == "--bvh") {
       if (!value(bvh_path)) return fail("--bvh needs a file");
+    } else if (a == "--bvh-axes") {
+      if (!value(v)) return fail("--bvh-axes needs model or right-handed");
+      if (v == "model") bvh_options.axes = deixis::ik::BvhAxes::model;
+      else if (v == "right-handed") bvh_options.axes = deixis::ik::BvhAxes::right_handed;
+      else return fail("--bvh-axes: '" + v + "' is neither model nor right-handed");
     } else if (a == "--ik") {
       if (!value(v)) return fail("--ik needs fabrik or ccd");
       if (v == "fabrik") ik_algorithm = deixis::ik::Algorithm::fabrik;
@@ -222,7 +231,7 @@ int run_retarget(int argc, char** argv) {
     out += "\n";
   }
   if (!bvh_path.empty() &&
-      !deixis::ik::write_bvh(bvh_path, *skeleton, bvh_frames.data(), bvh_frames.size(), {}, error))
+      !deixis::ik::write_bvh(bvh_path, *skeleton, bvh_frames.data(), bvh_frames.size(), bvh_options, error))
     return fail(error);
 
   // The BVH is complete by now; if the CSV cannot be written, it goes too.

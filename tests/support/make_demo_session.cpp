@@ -4,6 +4,7 @@
 // file is what this program writes.
 #include <cstdio>
 
+#include "demo_session_acts.hpp"
 #include "session_csv_writer.hpp"
 
 int main(int argc, char** argv) {
@@ -15,13 +16,7 @@ int main(int argc, char** argv) {
   deixis::RootFrame user;
   user.origin_world = Eigen::Vector3f(0.0f, 1.6f, 0.0f);
   deixis::RootFrame avatar;  // the avatar's room coordinates are its root frame
-  const std::vector<DeicticAct> acts = {
-      {cylinder_target(-35, 0.0, 1.5), cylinder_target(30, 0.3, 2.5), false},
-      {cylinder_target(35, 0.5, 1.5), cylinder_target(-50, 0.0, 1.8), false},
-      {cylinder_target(0, -0.5, 1.5), cylinder_target(60, -0.4, 1.5), false},
-      {cylinder_target(35, -0.3, 0.45), cylinder_target(-20, -0.6, 0.4), true},
-      {cylinder_target(-35, -0.6, 0.4), cylinder_target(35, 0.0, 0.45), true},
-  };
+  const std::vector<DeicticAct> acts = demo_session_acts();
   write_session_csv(argv[1], synthetic_session(acts, user, avatar, 1.0f));
   return 0;
 }
