@@ -8,7 +8,7 @@ target_compile_definitions(cli_retarget_official_test PRIVATE DEIXIS_CLI="$<TARG
 add_dependencies(cli_retarget_official_test deixis)
 # Blender's own BVH importer reads what --bvh writes (skipped without Blender).
 add_test(NAME cli_bvh_blender_import
-         COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:deixis> -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/blender_bvh_import.py
-                 -DSESSION=${PROJECT_SOURCE_DIR}/examples/demo-session.csv -DWORK=${CMAKE_CURRENT_BINARY_DIR}
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/blender_bvh_import.cmake)
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/blender_bvh_import.sh $<TARGET_FILE:deixis>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/blender_bvh_import.py ${PROJECT_SOURCE_DIR}/examples/demo-session.csv
+                 ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_bvh_blender_import PROPERTIES SKIP_RETURN_CODE 77)
