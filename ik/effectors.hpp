@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "../features/rotation6d.hpp"
+
 namespace deixis::ik {
 
 // Targets for one frame, in the avatar's root frame (model convention: left-handed,
@@ -18,29 +20,24 @@ struct Effectors {
 };
 
 // Orthonormal rotation from a 6D pair (forward = third column, up = second):
-// forward is kept, up is made orthogonal to it, right = up x forward.
-// False if either vector is zero, parallel or not finite.
+// forward is kept, up is made orthogonal to it, right = up x forward
+// (features/rotation6d.hpp). Unlike the network-side decoding, which falls back
+// to a nearby frame, false here if either vector is zero, parallel or not
+// finite: IK refuses such a frame instead of posing a guess.
 inline bool rotation_from_6d(const Eigen::Vector3f& forward, const Eigen::Vector3f& up, Eigen::Quaternionf& out) {
   if (!forward.allFinite() || !up.allFinite()) return false;
   const float fn = forward.norm();
   if (fn < 1e-6f) return false;
   const Eigen::Vector3f f = forward / fn;
-  const Eigen::Vector3f u_raw = up - f * f.dot(up);
-  const float un = u_raw.norm();
-  if (un < 1e-6f * (1.0f + up.norm())) return false;
-  const Eigen::Vector3f u = u_raw / un;
-  Eigen::Matrix3f m;
-  m.col(0) = u.cross(f);
-  m.col(1) = u;
-  m.col(2) = f;
-  out = Eigen::Quaternionf(m).normalized();
+  if ((up - f * f.dot(up)).norm() < 1e-6f * (1.0f + up.norm())) return false;
+  out = Eigen::Quaternionf(rotation_from_6d_orthonormal(forward, up)).normalized();
   return true;
 }
 
 // Effectors from the network's 21 outputs (model-and-features.md, "Output"): head
 // 6D, head position, hand 6D, hand position, fingertip in the hand's frame. The
-// fingertip is placed with the hand matrix the official code uses (f and u
-// normalised, r = u x f, not orthonormalised); the rotations handed to IK are
+// fingertip is placed with the hand matrix the official code uses
+// (rotation_from_6d_raw: not orthonormalised); the rotations handed to IK are
 // orthonormalised. False (out untouched) on non-finite or degenerate 6D values.
 inline bool effectors_from_network_output(const float* y, Effectors& out) {
   using V = Eigen::Vector3f;
@@ -51,14 +48,9 @@ inline bool effectors_from_network_output(const float* y, Effectors& out) {
   if (!head_p.allFinite() || !hand_p.allFinite() || !tip_hand.allFinite()) return false;
   if (!rotation_from_6d(head_f, head_u, e.head_rotation_root)) return false;
   if (!rotation_from_6d(hand_f, hand_u, e.hand_rotation_root)) return false;
-  const V f = hand_f.normalized(), u = hand_u.normalized();
-  Eigen::Matrix3f r_hand;
-  r_hand.col(0) = u.cross(f);
-  r_hand.col(1) = u;
-  r_hand.col(2) = f;
   e.head_position_root = head_p;
   e.hand_position_root = hand_p;
-  e.tip_position_root = r_hand * tip_hand + hand_p;
+  e.tip_position_root = rotation_from_6d_raw(hand_f, hand_u) * tip_hand + hand_p;
   out = e;
   return true;
 }
