@@ -147,7 +147,8 @@ inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float 
   float err2 = (tip_goal - w.pos[tip]).squaredNorm();
   float mu = 1e-2f;
   int steps = 0;
-  for (; steps < max_steps && err2 > tolerance_m * tolerance_m; ++steps) {
+  int slow = 0;  // as in closure_steps: two slow steps running end it (a tip out of reach)
+  for (; steps < max_steps && slow < 2 && err2 > tolerance_m * tolerance_m; ++steps) {
     Eigen::Matrix3f jac[kMaxChain];
     Eigen::Matrix3f a = Eigen::Matrix3f::Zero();
     for (int k = 1; k + 1 < f.size; ++k) {  // f[0], the wrist, is pinned
@@ -168,6 +169,7 @@ inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float 
     }
     w.chain_fk(f, 1);
     const float err2_new = (tip_goal - w.pos[tip]).squaredNorm();
+    slow = err2_new < 0.8f * err2 ? 0 : slow + 1;
     if (err2_new < err2) {
       err2 = err2_new;
       mu = std::max(1e-5f, mu * 0.3f);
@@ -182,8 +184,9 @@ inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float 
 }
 
 // The selected algorithm's iterations from w's pose, keeping the best pose seen,
-// then the closure. Leaves w at the result (fk done); true if converged.
-inline bool solve_body(Work& w, const JointTargets& t, int max_iterations, int& iterations, int& closure) {
+// then the closure. Leaves w at the result (fk done); true if converged. `warm`:
+// w starts from the last frame's pose.
+inline bool solve_body(Work& w, const JointTargets& t, int max_iterations, bool warm, int& iterations, int& closure) {
   const Skeleton& s = w.s;
   bool converged = false;
   float best = cost(w, t, converged);
@@ -213,7 +216,9 @@ inline bool solve_body(Work& w, const JointTargets& t, int max_iterations, int& 
   }
   for (int j = 0; j < s.joint_count; ++j) w.local[j] = best_local[j];
   w.fk();
-  closure = converged ? 0 : closure_steps(w, t, w.settings.closure_steps);
+  // Warm, a closure that stalls has found the nearest the targets can be met (they
+  // are out of reach): stop there rather than spend every step on it each frame.
+  closure = converged ? 0 : closure_steps(w, t, w.settings.closure_steps, warm);
   if (closure > 0) cost(w, t, converged);
   return converged;
 }

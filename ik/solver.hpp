@@ -9,6 +9,7 @@
 //   if (!job.Run()) { /* job.Validate(&why) names the bad field */ }
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "ccd.hpp"
@@ -66,6 +67,8 @@ struct IkJob {
     if (!(std::isfinite(s.head_weight) && std::isfinite(s.hand_weight) && s.head_weight >= 0.0f &&
           s.hand_weight >= 0.0f && s.head_weight + s.hand_weight > 0.0f))
       return bad("settings.head_weight / hand_weight must be >= 0 with a positive sum");
+    if (!(s.warm_max_iterations >= 0 && s.warm_max_iterations <= 1000))
+      return bad("settings.warm_max_iterations is outside 0..1000");
     if (!(s.tracking_steps >= 0 && s.tracking_steps <= 1000)) return bad("settings.tracking_steps is outside 0..1000");
     if (!(s.closure_steps >= 0 && s.closure_steps <= 1000)) return bad("settings.closure_steps is outside 0..1000");
     if (!(s.cold_restarts >= 0 && s.cold_restarts <= 2)) return bad("settings.cold_restarts is outside 0..2");
@@ -87,10 +90,11 @@ struct IkJob {
     if (!Validate()) return false;
     const Skeleton& s = *skeleton;
     detail::Work w(s, settings);
-    const int max_iterations = settings.max_iterations > 0 ? settings.max_iterations
-                               : settings.algorithm == Algorithm::fabrik ? kFabrikIterations
-                                                                        : kCcdIterations;
     const bool warm = warm_start && !settings.deterministic;
+    const int cold_iterations = settings.max_iterations > 0                ? settings.max_iterations
+                                : settings.algorithm == Algorithm::fabrik ? kFabrikIterations
+                                                                          : kCcdIterations;
+    const int max_iterations = warm ? std::min(cold_iterations, settings.warm_max_iterations) : cold_iterations;
     for (int j = 0; j < s.joint_count; ++j) {
       const Eigen::Quaternionf start =
           warm ? warm_start->local_rotation[static_cast<size_t>(j)].normalized() : Eigen::Quaternionf::Identity();
@@ -121,7 +125,7 @@ struct IkJob {
       else
         detail::ccd_finger_iteration(w, t.tip_position);
       const float e = (w.pos[s.tip] - t.tip_position).norm();
-      if (finger_error - e < 1e-7f) break;  // out of reach or at a limit: no more to gain
+      if (finger_error - e < 1e-6f) break;  // out of reach or at a limit: no more to gain
       finger_error = e;
     }
     if (finger_error > finger_tolerance)
@@ -139,7 +143,7 @@ struct IkJob {
     bool converged = false;
     detail::cost(w, t, converged);
     int iterations = 0, closure = 0;
-    if (!converged) converged = detail::solve_body(w, t, max_iterations, iterations, closure);
+    if (!converged) converged = detail::solve_body(w, t, max_iterations, warm, iterations, closure);
     // A cold start can settle in a local minimum: the arm twisted the wrong way
     // round, so that the hand's rotation cannot be met. Try again from the upper
     // arm turned a quarter turn either way about its bone, and keep the best.
@@ -155,7 +159,7 @@ struct IkJob {
         detail::seed_upper_arm(w, upper, k);
         w.fk();
         int it = 0, cl = 0;
-        const bool ok = detail::solve_body(w, t, max_iterations, it, cl);
+        const bool ok = detail::solve_body(w, t, max_iterations, false, it, cl);
         iterations += it;
         closure += cl;
         const float c = detail::cost(w, t, ignored);

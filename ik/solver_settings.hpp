@@ -15,6 +15,10 @@ struct SolverSettings {
   // Body iterations per solve (the finger gets as many); 0 picks the algorithm's
   // default: kFabrikIterations or kCcdIterations (CCD converges more slowly).
   int max_iterations = 0;
+  // With a warm start, the algorithm runs only where tracking stalls, and then
+  // for at most this many iterations: a frame whose targets are out of reach
+  // (which tracking cannot meet either) stays within a bounded time.
+  int warm_max_iterations = 8;
   // Damped least-squares steps on all body joints at once (ik/closure.hpp).
   // Tracking: from the warm start, before the algorithm, which then runs only if
   // they leave the targets unmet. Closure: after the algorithm, when its
