@@ -10,7 +10,6 @@
 // Starting from the solver's pose, it only refines; it never picks the posture.
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -53,6 +52,77 @@ struct ClosureJoints {
   }
 };
 
+// Sums over one branch's joints for the closed-form J W J^T (closure_steps):
+// weights, w d, w e (d, e: offsets to the two effectors of a 6x6 block), w e d^T
+// and w d.e.
+struct BranchSums {
+  float sw = 0.0f, sde = 0.0f;
+  Eigen::Vector3f sd = Eigen::Vector3f::Zero(), se = Eigen::Vector3f::Zero();
+  Eigen::Matrix3f sed = Eigen::Matrix3f::Zero();
+  void add(float w, const Eigen::Vector3f& d, const Eigen::Vector3f& e) {
+    sw += w;
+    sde += w * d.dot(e);
+    sd += w * d;
+    se += w * e;
+    sed.noalias() += w * e * d.transpose();
+  }
+  static Eigen::Matrix3f skew(const Eigen::Vector3f& v) {
+    Eigen::Matrix3f m;
+    m << 0.0f, -v.z(), v.y(), v.z(), 0.0f, -v.x(), -v.y(), v.x(), 0.0f;
+    return m;
+  }
+  // H H^T for H = [-[d]x ; L I] of one effector (d = e): the diagonal 6x6 block.
+  void block(Eigen::Matrix<float, 12, 12>& a, int r, int c, float lever) const {
+    a.block<3, 3>(r, c) = sde * Eigen::Matrix3f::Identity() - sed;
+    a.block<3, 3>(r, c + 3) = -lever * skew(sd);
+    a.block<3, 3>(r + 3, c) = lever * skew(sd);
+    a.block<3, 3>(r + 3, c + 3) = lever * lever * sw * Eigen::Matrix3f::Identity();
+  }
+  // H W^T for the shared joints (H: head rows, offsets d; W: wrist rows, offsets e),
+  // and its transpose, using -[d]x [e]x^T = (d.e) I - e d^T.
+  void cross_block(Eigen::Matrix<float, 12, 12>& a, float lever) const {
+    Eigen::Matrix<float, 6, 6> m;
+    m.block<3, 3>(0, 0) = sde * Eigen::Matrix3f::Identity() - sed;
+    m.block<3, 3>(0, 3) = -lever * skew(sd);
+    m.block<3, 3>(3, 0) = lever * skew(se);
+    m.block<3, 3>(3, 3) = lever * lever * sw * Eigen::Matrix3f::Identity();
+    a.block<6, 6>(0, 6) = m;
+    a.block<6, 6>(6, 0) = m.transpose();
+  }
+};
+
+// x = A^-1 b for a symmetric positive definite A (Cholesky, written out for the
+// fixed size: Eigen's LDLT goes through its blocked kernels here). False if A
+// is not positive definite.
+template <int N>
+inline bool solve_positive_definite(const Eigen::Matrix<float, N, N>& a, const Eigen::Matrix<float, N, 1>& b,
+                                    Eigen::Matrix<float, N, 1>& x) {
+  Eigen::Matrix<float, N, N> l = Eigen::Matrix<float, N, N>::Zero();
+  for (int j = 0; j < N; ++j) {
+    float diag = a(j, j);
+    for (int k = 0; k < j; ++k) diag -= l(j, k) * l(j, k);
+    if (!(diag > 0.0f)) return false;
+    l(j, j) = std::sqrt(diag);
+    const float inv = 1.0f / l(j, j);
+    for (int i = j + 1; i < N; ++i) {
+      float v = a(i, j);
+      for (int k = 0; k < j; ++k) v -= l(i, k) * l(j, k);
+      l(i, j) = v * inv;
+    }
+  }
+  for (int i = 0; i < N; ++i) {  // L z = b
+    float v = b(i);
+    for (int k = 0; k < i; ++k) v -= l(i, k) * x(k);
+    x(i) = v / l(i, i);
+  }
+  for (int i = N - 1; i >= 0; --i) {  // L^T x = z
+    float v = x(i);
+    for (int k = i + 1; k < N; ++k) v -= l(k, i) * x(k);
+    x(i) = v / l(i, i);
+  }
+  return x.allFinite();
+}
+
 // Head position, head rotation, wrist position, wrist rotation (root frame;
 // rotations as rotation vectors times the lever).
 inline ClosureError closure_error(const Work& w, const JointTargets& t) {
@@ -83,36 +153,39 @@ inline int closure_steps(Work& w, const JointTargets& t, int max_steps, bool sto
     bool converged = false;
     cost(w, t, converged);
     if (converged) break;
-    // A = J W J^T, accumulated column by column (no dynamic-size matrices).
-    Eigen::Matrix<float, 12, 3> jac[kMaxJoints];
-    Eigen::Matrix<float, 12, 12> a = Eigen::Matrix<float, 12, 12>::Zero();
+    // A = J W J^T in closed form. A turn about root-frame axis u at joint j moves
+    // an effector at offset d from j by u x d and turns it by u: the position
+    // block of J is -[d]x, the rotation block lever * I. Summed over the joints,
+    // A needs only sums of w, w d, w d d^T and w |d|^2 per branch (and of the
+    // mixed w d.e, w e d^T over the shared trunk).
+    Eigen::Vector3f d[kMaxJoints], ev[kMaxJoints];
+    BranchSums head, wrist, both;
     for (int k = 0; k < cj.count; ++k) {
       const int j = cj.joint[k];
-      Eigen::Matrix<float, 12, 3>& jk = jac[k];
-      jk.setZero();
-      for (int axis = 0; axis < 3; ++axis) {
-        const Eigen::Vector3f u = Eigen::Vector3f::Unit(axis);
-        if (cj.moves_head[k]) {
-          jk.block<3, 1>(0, axis) = u.cross(w.pos[s.head] - w.pos[j]);
-          jk.block<3, 1>(3, axis) = kClosureLeverM * u;
-        }
-        if (cj.moves_wrist[k]) {
-          jk.block<3, 1>(6, axis) = u.cross(w.pos[s.wrist] - w.pos[j]);
-          jk.block<3, 1>(9, axis) = kClosureLeverM * u;
-        }
-      }
-      a.noalias() += cj.weight[k] * (jk * jk.transpose());
+      const float wk = cj.weight[k];
+      d[k] = w.pos[s.head] - w.pos[j];
+      ev[k] = w.pos[s.wrist] - w.pos[j];
+      if (cj.moves_head[k]) head.add(wk, d[k], d[k]);
+      if (cj.moves_wrist[k]) wrist.add(wk, ev[k], ev[k]);
+      if (cj.moves_head[k] && cj.moves_wrist[k]) both.add(wk, d[k], ev[k]);
     }
+    Eigen::Matrix<float, 12, 12> a;
+    head.block(a, 0, 0, kClosureLeverM);
+    wrist.block(a, 6, 6, kClosureLeverM);
+    both.cross_block(a, kClosureLeverM);
     const float scale = a.trace() / 12.0f + 1e-9f;
-    Eigen::Matrix<float, 12, 12> damped = a;
-    damped.diagonal().array() += mu * scale;
-    const ClosureError y = damped.ldlt().solve(e);
-    if (!y.allFinite()) break;
+    a.diagonal().array() += mu * scale;
+    ClosureError y;
+    if (!solve_positive_definite(a, e, y)) break;
 
     for (int j = 0; j < s.joint_count; ++j) saved[j] = w.local[j];
     for (int k = 0; k < cj.count; ++k) {
       const int j = cj.joint[k];
-      const Eigen::Vector3f delta_root = cj.weight[k] * (jac[k].transpose() * y);
+      // J_k^T y: -[d]x^T y_p + lever y_r = d x y_p + lever y_r, per effector moved.
+      Eigen::Vector3f delta_root = Eigen::Vector3f::Zero();
+      if (cj.moves_head[k]) delta_root += d[k].cross(y.segment<3>(0)) + kClosureLeverM * y.segment<3>(3);
+      if (cj.moves_wrist[k]) delta_root += ev[k].cross(y.segment<3>(6)) + kClosureLeverM * y.segment<3>(9);
+      delta_root *= cj.weight[k];
       const Eigen::Vector3f delta_joint = w.rot[j].conjugate() * delta_root;
       const Eigen::Quaternionf step = quaternion_from_rotation_vector(delta_joint);
       w.local[j] = clamp_to_limits((w.local[j] * step).normalized(), s.limits[j]);
@@ -159,8 +232,9 @@ inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float 
     }
     Eigen::Matrix3f damped = a;
     damped.diagonal().array() += mu * (a.trace() / 3.0f + 1e-12f);
-    const Eigen::Vector3f y = damped.ldlt().solve(tip_goal - w.pos[tip]);
-    if (!y.allFinite()) break;
+    const Eigen::Vector3f rhs = tip_goal - w.pos[tip];
+    Eigen::Vector3f y;
+    if (!solve_positive_definite<3>(damped, rhs, y)) break;
     for (int k = 1; k + 1 < f.size; ++k) {
       const int j = f.joints[k];
       saved[k] = w.local[j];
@@ -245,6 +319,8 @@ inline int widest_twist_joint(const Skeleton& s, const Chain& c) {
 }
 
 constexpr int kColdRestartSeeds = 2;
+// A warm result this far off (cost(): metres, plus 0.1 per radian) tries fresh starts.
+constexpr float kFallbackCost = 0.01f;
 
 // Restart seed k: the upper arm turned about its bone by +90 / -90 degrees (within limits).
 inline void seed_upper_arm(Work& w, int upper, int k) {

@@ -30,6 +30,10 @@ struct SkeletonPose {
   std::array<Eigen::Quaternionf, kMaxJoints> local_rotation;
   std::array<Eigen::Quaternionf, kMaxJoints> rotation_world;
   std::array<Eigen::Vector3f, kMaxJoints> position_world;
+  // Set by IkJob::Run: the targets were not met even from fresh starts (out of
+  // reach). A warm start from this pose then skips the fresh starts while the
+  // targets stay unmet, so that each frame's solve stays short.
+  bool unmet_after_fresh_starts = false;
 
   SkeletonPose() {
     local_rotation.fill(Eigen::Quaternionf::Identity());

@@ -140,29 +140,38 @@ struct IkJob {
     // posture from there, keeping the best pose seen, and the closure finishes.
     w.fk();
     const int tracking = warm ? detail::closure_steps(w, t, settings.tracking_steps, true) : 0;
-    bool converged = false;
+    bool converged = false, ignored_converged = false;
     detail::cost(w, t, converged);
     int iterations = 0, closure = 0;
     if (!converged) converged = detail::solve_body(w, t, max_iterations, warm, iterations, closure);
-    // A cold start can settle in a local minimum: the arm twisted the wrong way
-    // round, so that the hand's rotation cannot be met. Try again from the upper
-    // arm turned a quarter turn either way about its bone, and keep the best.
-    if (!converged && !warm && settings.cold_restarts > 0) {
+    // Fresh starts, where a solve can settle in a local minimum (the arm twisted
+    // the wrong way round, so that the hand's rotation cannot be met): a cold
+    // start runs again from the upper arm turned a quarter turn either way about
+    // its bone. A warm start whose result still misses by more than a centimetre
+    // (it followed a target that jumped into another basin) tries the rest pose
+    // and those two seeds as well; a pose that already missed after such a try
+    // (targets out of reach) does not try again, so that time stays bounded.
+    const bool fresh_starts =
+        !converged && (!warm || (detail::cost(w, t, ignored_converged) > detail::kFallbackCost &&
+                                 !warm_start->unmet_after_fresh_starts));
+    if (fresh_starts) {
       Eigen::Quaternionf best_local[kMaxJoints];
       for (int j = 0; j < s.joint_count; ++j) best_local[j] = w.local[j];
-      bool ignored = false;
-      float best = detail::cost(w, t, ignored);
+      float best = detail::cost(w, t, ignored_converged);
       const int upper = detail::widest_twist_joint(s, s.arm_branch);
-      for (int k = 0; k < settings.cold_restarts && k < detail::kColdRestartSeeds && !converged; ++k) {
+      const int first_seed = warm ? -1 : 0;  // -1: the rest pose itself
+      const int seeds = std::min(settings.cold_restarts, detail::kColdRestartSeeds);
+      for (int k = first_seed; k < seeds && !converged; ++k) {
         for (int j = 0; j < s.joint_count; ++j)
-          if (!s.is_leaf(j) && !detail::in_chain(s.finger, j)) w.local[j] = clamp_to_limits(Eigen::Quaternionf::Identity(), s.limits[j]);
-        detail::seed_upper_arm(w, upper, k);
+          if (!s.is_leaf(j) && !detail::in_chain(s.finger, j))
+            w.local[j] = clamp_to_limits(Eigen::Quaternionf::Identity(), s.limits[j]);
+        if (k >= 0) detail::seed_upper_arm(w, upper, k);
         w.fk();
         int it = 0, cl = 0;
-        const bool ok = detail::solve_body(w, t, max_iterations, false, it, cl);
+        const bool ok = detail::solve_body(w, t, cold_iterations, false, it, cl);
         iterations += it;
         closure += cl;
-        const float c = detail::cost(w, t, ignored);
+        const float c = detail::cost(w, t, ignored_converged);
         if (c < best) {
           best = c;
           converged = ok;
@@ -174,6 +183,7 @@ struct IkJob {
     }
 
     SkeletonPose& out = *output;
+    out.unmet_after_fresh_starts = !converged && (fresh_starts || (warm && warm_start->unmet_after_fresh_starts));
     for (int j = 0; j < s.joint_count; ++j) out.local_rotation[static_cast<size_t>(j)] = w.local[j];
     forward_kinematics(s, root, out);
     if (residual) {
