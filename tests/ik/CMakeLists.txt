@@ -6,3 +6,5 @@ deixis_add_test(ik_no_alloc_test SOURCES test_no_alloc.cpp ${PROJECT_SOURCE_DIR}
 target_include_directories(ik_no_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(ik_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 deixis_add_test(ik_official_outputs_test SOURCES test_official_outputs.cpp LIBS deixis::ik nlohmann_json::nlohmann_json)
+deixis_add_test(ik_default_model_test SOURCES test_default_model_effectors.cpp LIBS deixis::ik deixis::engine deixis::weights)
+target_include_directories(ik_default_model_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -39,6 +39,7 @@ def main(argv=None):
     p.add_argument('train_out')
     p.add_argument('--weights-dir', default=WEIGHTS)
     p.add_argument('--data-seed', type=int, default=1, help='seed given to generator.py')
+    p.add_argument('--data-out', default='../../out/takes', help='folder generator.py wrote the takes to')
     a = p.parse_args(argv)
     with open(os.path.join(a.train_out, 'training.json')) as f:
         info = json.load(f)
@@ -59,7 +60,7 @@ def main(argv=None):
         'model': 'deixis-default (right-handed)',
         'made': datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ'),
         'data': {
-            'command': f'cd weights/training && /usr/bin/python3 generator.py --out ../../out/takes --seed {a.data_seed}',
+            'command': f'cd weights/training && /usr/bin/python3 generator.py --out {a.data_out} --seed {a.data_seed}',
             'seed': a.data_seed,
             'takes': info['takes'],
             'what': 'generated takes of the 170 cm training person (generator.py, TRAINING_STYLE): '
