@@ -76,14 +76,8 @@ std::vector<Effectors> session_targets() {
 }
 
 std::vector<Effectors> natural_motion(const Skeleton& s) {
-  std::mt19937 rng(100);
   std::vector<Effectors> out;
-  SkeletonPose a = test::natural_pose(s, rng);
-  for (int segment = 0; segment < 40; ++segment) {
-    const SkeletonPose b = test::natural_pose(s, rng);
-    for (int f = 0; f < 30; ++f) out.push_back(test::effectors_of(s, test::blend(s, a, b, static_cast<float>(f) / 30.0f)));
-    a = b;
-  }
+  for (const SkeletonPose& p : test::natural_motion(s, 100, 40)) out.push_back(test::effectors_of(s, p));
   return out;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <random>
+#include <vector>
 
 #include "ik/default_skeleton.hpp"
 #include "ik/pose.hpp"
@@ -113,6 +114,24 @@ inline SkeletonPose blend(const Skeleton& s, const SkeletonPose& a, const Skelet
   }
   forward_kinematics(s, RootTransform{}, m);
   return m;
+}
+
+// A motion through natural poses: `segments` joint-space blends from one random
+// natural pose to the next, `frames_per_segment` frames each (30 fps: about 1 s
+// per gesture), with forward kinematics. The poses are the reference; their
+// effectors the targets.
+inline std::vector<SkeletonPose> natural_motion(const Skeleton& s, unsigned seed, int segments = 12,
+                                                int frames_per_segment = 30) {
+  std::mt19937 rng(seed);
+  std::vector<SkeletonPose> out;
+  SkeletonPose a = natural_pose(s, rng);
+  for (int segment = 0; segment < segments; ++segment) {
+    const SkeletonPose b = natural_pose(s, rng);
+    for (int f = 0; f < frames_per_segment; ++f)
+      out.push_back(blend(s, a, b, static_cast<float>(f) / static_cast<float>(frames_per_segment)));
+    a = b;
+  }
+  return out;
 }
 
 // Swing and twist of a local rotation computed independently of joint_limits.hpp:

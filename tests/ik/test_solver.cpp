@@ -69,23 +69,16 @@ TEST_CASE("reachable targets along a motion are met within 1 mm and 1 degree", "
   int frames = 0, met = 0;
   float worst_tip = 0.0f, worst_rotation = 0.0f;
   for (unsigned seed = 11; seed < 16; ++seed) {
-    std::mt19937 rng(seed);
-    SkeletonPose a = test::natural_pose(s, rng);
     SkeletonPose previous;
     bool have_previous = false;
-    for (int segment = 0; segment < 12; ++segment) {
-      const SkeletonPose b = test::natural_pose(s, rng);
-      for (int f = 0; f < 30; ++f) {
-        const Effectors e = test::effectors_of(s, test::blend(s, a, b, static_cast<float>(f) / 30.0f));
-        const Solve r = solve(s, e, alg, have_previous ? &previous : nullptr);
-        previous = r.pose;
-        have_previous = true;
-        ++frames;
-        met += meets(r.residual) ? 1 : 0;
-        worst_tip = std::max(worst_tip, r.residual.tip_m);
-        worst_rotation = std::max({worst_rotation, r.residual.head_rotation_rad, r.residual.hand_rotation_rad});
-      }
-      a = b;
+    for (const SkeletonPose& truth : test::natural_motion(s, seed)) {
+      const Solve r = solve(s, test::effectors_of(s, truth), alg, have_previous ? &previous : nullptr);
+      previous = r.pose;
+      have_previous = true;
+      ++frames;
+      met += meets(r.residual) ? 1 : 0;
+      worst_tip = std::max(worst_tip, r.residual.tip_m);
+      worst_rotation = std::max({worst_rotation, r.residual.head_rotation_rad, r.residual.hand_rotation_rad});
     }
   }
   std::printf("%s: %d of %d frames within 1 mm / 1 deg, worst fingertip %.2f mm, worst rotation %.2f deg\n",
@@ -102,26 +95,20 @@ TEST_CASE("a natural motion moves the joints about as smoothly as the motion its
   int frames = 0, over_10 = 0;
   float worst = 0.0f, worst_truth = 0.0f;
   for (unsigned seed = 100; seed < 110; ++seed) {
-    std::mt19937 rng(seed);
-    SkeletonPose a = test::natural_pose(s, rng), previous, previous_truth;
+    SkeletonPose previous, previous_truth;
     bool have_previous = false;
-    for (int segment = 0; segment < 12; ++segment) {
-      const SkeletonPose b = test::natural_pose(s, rng);
-      for (int f = 0; f < 30; ++f) {
-        const SkeletonPose truth = test::blend(s, a, b, static_cast<float>(f) / 30.0f);
-        const Solve r = solve(s, test::effectors_of(s, truth), alg, have_previous ? &previous : nullptr);
-        if (have_previous) {
-          const float d = test::largest_joint_change(s, previous, r.pose, nullptr);
-          worst = std::max(worst, d);
-          worst_truth = std::max(worst_truth, test::largest_joint_change(s, previous_truth, truth, nullptr));
-          over_10 += d > deg_to_rad(10.0f) ? 1 : 0;
-          ++frames;
-        }
-        previous = r.pose;
-        previous_truth = truth;
-        have_previous = true;
+    for (const SkeletonPose& truth : test::natural_motion(s, seed)) {
+      const Solve r = solve(s, test::effectors_of(s, truth), alg, have_previous ? &previous : nullptr);
+      if (have_previous) {
+        const float d = test::largest_joint_change(s, previous, r.pose, nullptr);
+        worst = std::max(worst, d);
+        worst_truth = std::max(worst_truth, test::largest_joint_change(s, previous_truth, truth, nullptr));
+        over_10 += d > deg_to_rad(10.0f) ? 1 : 0;
+        ++frames;
       }
-      a = b;
+      previous = r.pose;
+      previous_truth = truth;
+      have_previous = true;
     }
   }
   std::printf("%s: largest joint change between frames %.1f deg (the motion's own: %.1f); %d of %d frames over 10 deg\n",
