@@ -336,3 +336,48 @@ TEST_CASE("the fingertip wins when the hand target and the finger disagree", "[i
   CHECK(r.residual.tip_m < 2e-3f);
   CHECK(r.residual.hand_position_m > 0.005f);
 }
+
+TEST_CASE("targets out of reach frame after frame: the best reachable pose, found once, then tracked", "[ik][solver]") {
+  // A fingertip target 1.6 m from the shoulder (the arm, leaning the spine,
+  // reaches about 1.1 m), moving
+  // slowly: the first frame tries fresh starts, records that the targets stay
+  // unmet, and later frames neither retry them nor run more than
+  // warm_max_iterations; the pose stays finite and within the limits.
+  const Skeleton s = default_skeleton();
+  const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
+  const Eigen::Vector3f shoulder(0.18f, -0.19f, -0.10f);
+  SkeletonPose pose;
+  IkResidual r;
+  IkJob job;
+  job.skeleton = &s;
+  job.settings.algorithm = alg;
+  job.warm_start = &pose;
+  job.output = &pose;
+  job.residual = &r;
+  int most_iterations_after_first = 0;
+  for (int f = 0; f < 60; ++f) {
+    const float az = deg_to_rad(-20.0f + 0.5f * static_cast<float>(f));
+    const Eigen::Vector3f dir = Eigen::Vector3f(std::sin(az), -0.1f, std::cos(az)).normalized();
+    job.effectors.tip_position_root = shoulder + 1.6f * dir;
+    REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(),
+                             job.effectors.hand_rotation_root));
+    job.effectors.hand_rotation_root =
+        (Eigen::Quaternionf::FromTwoVectors(job.effectors.hand_rotation_root * Eigen::Vector3f::UnitX(), dir) *
+         job.effectors.hand_rotation_root).normalized();
+    job.effectors.hand_position_root = job.effectors.tip_position_root - 0.17f * dir;
+    REQUIRE(job.Run());
+    INFO(name_of(alg) << " frame " << f);
+    REQUIRE(test::pose_finite(s, pose));
+    int bad = -1;
+    CHECK(test::pose_within_limits(s, pose, 1e-3f, &bad));
+    CHECK_FALSE(r.converged);
+    CHECK(pose.unmet_after_fresh_starts);
+    if (f > 0) most_iterations_after_first = std::max(most_iterations_after_first, r.iterations);
+    // As near as the stretched body gets: 0.4 to 0.6 m short.
+    CHECK(r.tip_m > 0.3f);
+    CHECK(r.tip_m < 0.7f);
+    if (f == 59) std::printf("%s: out of reach, fingertip %.2f m short, %d iterations, %d closure steps\n", name_of(alg),
+                             r.tip_m, r.iterations, r.closure_steps);
+  }
+  CHECK(most_iterations_after_first <= job.settings.warm_max_iterations);
+}
