@@ -24,14 +24,17 @@ struct SessionOutputs {
   std::vector<deixis::NetworkOutput> y;
 };
 
-SessionOutputs default_model_on_demo_session() {
+SessionOutputs default_model_on_demo_session(deixis::Hand hand = deixis::Hand::right) {
   const deixis::weights::LoadResult model = deixis::weights::load_default_model();
   INFO(model.error);
   REQUIRE(model);
   deixis::RetargeterConfig config;
   config.user_root_world.origin_world = Eigen::Vector3f(0.0f, 1.6f, 0.0f);
-  const auto frames = deixis::testing::synthetic_session(deixis::testing::demo_session_acts(), config.user_root_world,
-                                                         config.avatar_root_world, 1.0f);
+  config.user_hand = hand;
+  auto frames = deixis::testing::synthetic_session(deixis::testing::demo_session_acts(), config.user_root_world,
+                                                   config.avatar_root_world, 1.0f);
+  if (hand == deixis::Hand::left)
+    frames = deixis::testing::mirrored_session(frames, config.user_root_world, config.avatar_root_world);
   deixis::Retargeter retargeter(model.model, config);
   SessionOutputs out;
   for (const auto& f : frames) {
@@ -61,8 +64,11 @@ TEST_CASE("the built-in model's fingertip lies along its hand's right axis", "[i
 }
 
 TEST_CASE("the default skeleton meets the built-in model's end effectors on the demo session", "[ik][default-model]") {
-  const SessionOutputs s = default_model_on_demo_session();
-  const Skeleton skeleton = default_skeleton();
+  // Right-handed, and the same session performed with the left hand (mirrored
+  // through the right-handed model; the left-handed default skeleton).
+  const deixis::Hand hand = GENERATE(deixis::Hand::right, deixis::Hand::left);
+  const SessionOutputs s = default_model_on_demo_session(hand);
+  const Skeleton skeleton = default_skeleton(1.70f, hand == deixis::Hand::left ? Side::left : Side::right);
   const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
   SkeletonPose pose;
   IkResidual r;
@@ -80,9 +86,9 @@ TEST_CASE("the default skeleton meets the built-in model's end effectors on the 
     wrist.push_back(r.hand_position_m);
     rotation.push_back(std::max(r.head_rotation_rad, r.hand_rotation_rad));
   }
-  std::printf("%s on the built-in model's demo session (%zu frames): fingertip p50 %.2f p90 %.2f mm, wrist p50 %.2f "
-              "p90 %.2f mm, rotation p90 %.2f deg\n",
-              alg == Algorithm::fabrik ? "FABRIK" : "CCD", tip.size(), percentile(tip, 50) * 1e3f,
+  std::printf("%s, %s hand, on the built-in model's demo session (%zu frames): fingertip p50 %.2f p90 %.2f mm, wrist "
+              "p50 %.2f p90 %.2f mm, rotation p90 %.2f deg\n",
+              alg == Algorithm::fabrik ? "FABRIK" : "CCD", hand == deixis::Hand::left ? "left" : "right", tip.size(), percentile(tip, 50) * 1e3f,
               percentile(tip, 90) * 1e3f, percentile(wrist, 50) * 1e3f, percentile(wrist, 90) * 1e3f,
               rad_to_deg(percentile(rotation, 90)));
   CHECK(percentile(tip, 90) < 1e-3f);
