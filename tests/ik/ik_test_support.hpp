@@ -41,6 +41,18 @@ inline SkeletonPose random_pose(const Skeleton& s, std::mt19937& rng, float frac
   return pose;
 }
 
+// A job solving frame after frame in place, as a live session does: the output
+// is the next frame's warm start.
+inline IkJob warm_job(const Skeleton& s, Algorithm alg, SkeletonPose& pose, IkResidual& residual) {
+  IkJob job;
+  job.skeleton = &s;
+  job.settings.algorithm = alg;
+  job.warm_start = &pose;
+  job.output = &pose;
+  job.residual = &residual;
+  return job;
+}
+
 inline bool pose_within_limits(const Skeleton& s, const SkeletonPose& pose, float tolerance_rad, int* bad_joint) {
   for (int j = 0; j < s.joint_count; ++j) {
     if (!within_limits(pose.local_rotation[static_cast<size_t>(j)], s.limits[static_cast<size_t>(j)], tolerance_rad)) {

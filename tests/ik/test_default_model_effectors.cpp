@@ -13,6 +13,7 @@
 #include "ik/default_skeleton.hpp"
 #include "ik/effectors.hpp"
 #include "ik/solver.hpp"
+#include "ik_test_support.hpp"
 #include "support/demo_session_acts.hpp"
 #include "weights/default_model.hpp"
 
@@ -72,12 +73,7 @@ TEST_CASE("the default skeleton meets the built-in model's end effectors on the 
   const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
   SkeletonPose pose;
   IkResidual r;
-  IkJob job;
-  job.skeleton = &skeleton;
-  job.settings.algorithm = alg;
-  job.warm_start = &pose;
-  job.output = &pose;
-  job.residual = &r;
+  IkJob job = test::warm_job(skeleton, alg, pose, r);
   std::vector<float> tip, wrist, rotation;
   for (const deixis::NetworkOutput& y : s.y) {
     REQUIRE(effectors_from_network_output(y.data(), job.effectors));

@@ -348,12 +348,7 @@ TEST_CASE("targets out of reach frame after frame: the best reachable pose, foun
   const Eigen::Vector3f shoulder(0.18f, -0.19f, -0.10f);
   SkeletonPose pose;
   IkResidual r;
-  IkJob job;
-  job.skeleton = &s;
-  job.settings.algorithm = alg;
-  job.warm_start = &pose;
-  job.output = &pose;
-  job.residual = &r;
+  IkJob job = test::warm_job(s, alg, pose, r);
   int most_iterations_after_first = 0;
   for (int f = 0; f < 60; ++f) {
     const float az = deg_to_rad(-20.0f + 0.5f * static_cast<float>(f));
