@@ -143,8 +143,8 @@ BENCHMARK(BM_WindowForward);
 // One Retargeter frame: root-frame transforms, target transition, the user
 // row, the window forward, the autoregressive avatar row and the effectors.
 // Cycles through the session's frames; the wrap-around is a target switch.
-void BM_RetargeterFrame(benchmark::State& state) {
-  const std::vector<SyntheticFrame>& frames = bench_session();
+/// Steps a Retargeter through `frames` (once through to warm up, then cycling).
+void run_retargeter_frames(benchmark::State& state, const std::vector<SyntheticFrame>& frames) {
   deixis::Retargeter r(bench_model(), bench_config());
   for (const SyntheticFrame& f : frames) r.step(f.user, f.user_target_world, f.avatar_target_world);  // warm
   std::size_t k = 0;
@@ -161,6 +161,8 @@ void BM_RetargeterFrame(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
+
+void BM_RetargeterFrame(benchmark::State& state) { run_retargeter_frames(state, bench_session()); }
 BENCHMARK(BM_RetargeterFrame);
 
 // The same frames with both targets drifting 1 mm per frame (below the
@@ -174,21 +176,7 @@ void BM_RetargeterFrameMovingTarget(benchmark::State& state) {
     frames[k].user_target_world.x() += drift;
     frames[k].avatar_target_world.x() += drift;
   }
-  deixis::Retargeter r(bench_model(), bench_config());
-  for (const SyntheticFrame& f : frames) r.step(f.user, f.user_target_world, f.avatar_target_world);  // warm
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const SyntheticFrame& f = frames[k];
-    const deixis::StepStatus st = r.step(f.user, f.user_target_world, f.avatar_target_world);
-    if (st != deixis::StepStatus::ok) {
-      state.SkipWithError("Retargeter::step rejected a synthetic frame");
-      break;
-    }
-    benchmark::DoNotOptimize(r.effectors().y.data());
-    benchmark::ClobberMemory();
-    if (++k == frames.size()) k = 0;
-  }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+  run_retargeter_frames(state, frames);
 }
 BENCHMARK(BM_RetargeterFrameMovingTarget);
 

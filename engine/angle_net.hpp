@@ -52,7 +52,7 @@ inline void angle_hidden(const AngleNetWeights& net, const Eigen::Matrix<float, 
   elu_in_place(a);
 }
 
-template <int T>
+/// Per-frame scratch of angle_latent_sum (one frame's gated hidden vector).
 struct AngleSumScratch {
   Eigen::Matrix<float, kExperts * kLatent, 1> gated_hidden;
 };
@@ -64,7 +64,7 @@ inline void angle_latent_sum(const AngleNetWeights& net, const AngleLayer1Concat
                              const Eigen::Matrix<float, kExperts, T>& gate_user,
                              const Eigen::Matrix<float, kLatent, T>& hidden_avatar,
                              const Eigen::Matrix<float, kExperts, T>& gate_avatar,
-                             Eigen::Matrix<float, kLatent, T>& latent_sum, AngleSumScratch<T>& s) noexcept {
+                             Eigen::Matrix<float, kLatent, T>& latent_sum, AngleSumScratch& s) noexcept {
   for (int t = 0; t < T; ++t) {
     for (int e = 0; e < kExperts; ++e)
       s.gated_hidden.template segment<kLatent>(e * kLatent) =

@@ -54,7 +54,7 @@ struct ForwardScratch {
   GatingScratch<kWindowFrames, 2> gating;
   WindowProducts products_user, products_avatar;
   Eigen::Matrix<float, kLatent, kWindowFrames> hidden_user, hidden_avatar;
-  AngleSumScratch<kWindowFrames> angle_sum;
+  AngleSumScratch angle_sum;
   Eigen::Matrix<float, kLatent, kWindowFrames> latent_sum;
   Eigen::Matrix<float, kLatent, kWindowFrames> control;
   Gru2Scratch<kWindowFrames, kLatent> recurrent;
