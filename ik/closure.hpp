@@ -1,13 +1,15 @@
-// Closure: the last millimetres and degrees after FABRIK or CCD (internal; use
-// IkJob). FABRIK and CCD move one joint or one bone at a time; where head and
-// hand pull the shared spine in different directions, or an orientation needs
-// twist from several joints at once (the head's yaw from spine, neck and head;
-// the hand's roll from the upper arm and the forearm), they settle a few
-// millimetres or degrees short. A few damped least-squares (Levenberg-Marquardt)
-// steps on all body joints at once close that gap: the step is the smallest
-// joint motion that reduces the head and wrist errors (position and rotation,
-// 12 rows) together, clamped to the limits, accepted only if it lowers the error.
-// Starting from the solver's pose, it only refines; it never picks the posture.
+// Damped least-squares (Levenberg-Marquardt) steps on all body joints at once,
+// and the body solve built around them (internal; use IkJob). FABRIK and CCD move
+// one joint or one bone at a time; where head and hand pull the shared spine in
+// different directions, or an orientation needs twist from several joints at
+// once (the head's yaw from spine, neck and head; the hand's roll from the upper
+// arm and the forearm), they settle a few millimetres or degrees short. A step
+// here is the smallest joint motion that reduces the head and wrist errors
+// (position and rotation, 12 rows) together, clamped to the limits, kept only if
+// it lowers the error. From the last frame's pose the steps track targets that
+// moved a little (tracking); after FABRIK or CCD they close what is left
+// (closure). They only refine a pose: the posture comes from the warm start, the
+// algorithm, or the fresh-start seeds at the end of this file.
 #pragma once
 
 #include <Eigen/Core>
@@ -52,6 +54,13 @@ struct ClosureJoints {
   }
 };
 
+// [v]x: the matrix of v x (.).
+inline Eigen::Matrix3f cross_matrix(const Eigen::Vector3f& v) {
+  Eigen::Matrix3f m;
+  m << 0.0f, -v.z(), v.y(), v.z(), 0.0f, -v.x(), -v.y(), v.x(), 0.0f;
+  return m;
+}
+
 // Sums over one branch's joints for the closed-form J W J^T (closure_steps):
 // weights, w d, w e (d, e: offsets to the two effectors of a 6x6 block), w e d^T
 // and w d.e.
@@ -66,16 +75,11 @@ struct BranchSums {
     se += w * e;
     sed.noalias() += w * e * d.transpose();
   }
-  static Eigen::Matrix3f skew(const Eigen::Vector3f& v) {
-    Eigen::Matrix3f m;
-    m << 0.0f, -v.z(), v.y(), v.z(), 0.0f, -v.x(), -v.y(), v.x(), 0.0f;
-    return m;
-  }
   // H H^T for H = [-[d]x ; L I] of one effector (d = e): the diagonal 6x6 block.
   void block(Eigen::Matrix<float, 12, 12>& a, int r, int c, float lever) const {
     a.block<3, 3>(r, c) = sde * Eigen::Matrix3f::Identity() - sed;
-    a.block<3, 3>(r, c + 3) = -lever * skew(sd);
-    a.block<3, 3>(r + 3, c) = lever * skew(sd);
+    a.block<3, 3>(r, c + 3) = -lever * cross_matrix(sd);
+    a.block<3, 3>(r + 3, c) = lever * cross_matrix(sd);
     a.block<3, 3>(r + 3, c + 3) = lever * lever * sw * Eigen::Matrix3f::Identity();
   }
   // H W^T for the shared joints (H: head rows, offsets d; W: wrist rows, offsets e),
@@ -83,8 +87,8 @@ struct BranchSums {
   void cross_block(Eigen::Matrix<float, 12, 12>& a, float lever) const {
     Eigen::Matrix<float, 6, 6> m;
     m.block<3, 3>(0, 0) = sde * Eigen::Matrix3f::Identity() - sed;
-    m.block<3, 3>(0, 3) = -lever * skew(sd);
-    m.block<3, 3>(3, 0) = lever * skew(se);
+    m.block<3, 3>(0, 3) = -lever * cross_matrix(sd);
+    m.block<3, 3>(3, 0) = lever * cross_matrix(se);
     m.block<3, 3>(3, 3) = lever * lever * sw * Eigen::Matrix3f::Identity();
     a.block<6, 6>(0, 6) = m;
     a.block<6, 6>(6, 0) = m.transpose();
@@ -227,7 +231,7 @@ inline int finger_closure_steps(Work& w, const Eigen::Vector3f& tip_goal, float 
     for (int k = 1; k + 1 < f.size; ++k) {  // f[0], the wrist, is pinned
       const Eigen::Vector3f lever = w.pos[tip] - w.pos[f.joints[k]];
       // Columns: the tip's motion for a turn about each root-frame axis.
-      jac[k] << 0.0f, lever.z(), -lever.y(), -lever.z(), 0.0f, lever.x(), lever.y(), -lever.x(), 0.0f;
+      jac[k] = -cross_matrix(lever);
       a.noalias() += jac[k] * jac[k].transpose();
     }
     Eigen::Matrix3f damped = a;

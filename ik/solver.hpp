@@ -115,8 +115,7 @@ struct IkJob {
     w.pos[s.wrist] = t.hand_position;
     w.chain_fk(f, 1);
     const float finger_tolerance = 0.25f * settings.tolerance_m;
-    const int finger_tracking =
-        warm ? detail::finger_closure_steps(w, t.tip_position, finger_tolerance, settings.tracking_steps) : 0;
+    if (warm) detail::finger_closure_steps(w, t.tip_position, finger_tolerance, settings.tracking_steps);
     float finger_error = (w.pos[s.tip] - t.tip_position).norm();
     for (int it = 0; it < max_iterations && finger_error > finger_tolerance; ++it) {
       w.begin_iteration();
@@ -130,7 +129,6 @@ struct IkJob {
     }
     if (finger_error > finger_tolerance)
       detail::finger_closure_steps(w, t.tip_position, finger_tolerance, settings.closure_steps);
-    (void)finger_tracking;
     t.wrist_position = t.hand_position + (t.tip_position - w.pos[s.tip]);
 
     // Body. A warm start is tracked first: a few least-squares steps from the

@@ -25,8 +25,10 @@ struct SolverSettings {
   // iterations leave the targets unmet. 0: none.
   int tracking_steps = 16;
   int closure_steps = 16;
-  // Cold starts (no warm start, or deterministic) that do not converge are run
-  // again from this many other seeds (the upper arm turned +-90 degrees); 0..2.
+  // Fresh starts for a solve that does not converge: a cold start (no warm
+  // start, or deterministic) runs again from this many seeds (the upper arm
+  // turned +-90 degrees about its bone); a warm frame still over 1 cm off tries
+  // the rest pose and as many seeds. 0..2.
   int cold_restarts = 2;
   float tolerance_m = 2e-4f;             // stop when every effector is this close...
   float tolerance_rad = deg_to_rad(0.2f);  // ...and head and hand rotations this close

@@ -185,11 +185,15 @@ TEST_CASE("--bvh writes the solved upper body; it reads back to the CSV's IK joi
   const std::string in = path("bvh.csv"), out = path("bvh.out.csv"), bvh = path("bvh.bvh");
   const auto frames = session();
   write_session_csv(in, frames);
-  for (const std::string solver : {"fabrik", "ccd"}) {
+  // Both solvers with the model axes, and CCD with right-handed axes (z negated).
+  for (const std::string run : {"fabrik", "ccd", "ccd right-handed"}) {
+    const bool right_handed = run == "ccd right-handed";
+    const std::string solver = right_handed ? "ccd" : run;
     std::remove(bvh.c_str());
     const CliResult r = run_deixis("retarget --weights \"" + weights_file() + "\" --ik " + solver + " --bvh \"" + bvh +
-                                       "\" --out \"" + out + "\" \"" + in + "\"",
-                                   "bvh-" + solver);
+                                       "\"" + (right_handed ? " --bvh-axes right-handed" : "") + " --out \"" + out +
+                                       "\" \"" + in + "\"",
+                                   "bvh-" + solver + (right_handed ? "-rh" : ""));
     INFO(r.err);
     REQUIRE(r.status == 0);
     auto table = read_numeric_csv(out);
@@ -209,7 +213,9 @@ TEST_CASE("--bvh writes the solved upper body; it reads back to the CSV's IK joi
     REQUIRE(tip >= 0);
     double worst = 0.0;
     for (int f = 0; f < file.frame_count; f += 7) {
-      const auto p = ik::bvh_positions(file, f);
+      auto p = ik::bvh_positions(file, f);
+      if (right_handed)
+        for (auto& q : p) q.z() = -q.z();
       const Eigen::Vector3d csv_tip(table["ik_tip_px"][std::size_t(f)], table["ik_tip_py"][std::size_t(f)],
                                     table["ik_tip_pz"][std::size_t(f)]);
       const Eigen::Vector3d csv_head(table["ik_head_px"][std::size_t(f)], table["ik_head_py"][std::size_t(f)],
@@ -222,4 +228,6 @@ TEST_CASE("--bvh writes the solved upper body; it reads back to the CSV's IK joi
                      in + "\"",
                  "noskel", "no-skeleton.json");
   expect_refused("retarget --weights \"" + weights_file() + "\" --ik jacobian \"" + in + "\"", "ikopt", "--ik 'jacobian'");
+  expect_refused("retarget --weights \"" + weights_file() + "\" --bvh-axes left \"" + in + "\"", "bvhaxes",
+                 "--bvh-axes: 'left'");
 }

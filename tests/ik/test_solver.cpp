@@ -284,13 +284,14 @@ TEST_CASE("warm start and deterministic mode", "[ik][solver]") {
     CHECK(r.converged);
     CHECK(test::largest_joint_change(s, out, p1, nullptr) < 1e-3f);
   }
-  SECTION("warm start from the last frame needs fewer iterations than a cold start") {
+  SECTION("warm start from a nearby pose: tracking alone meets the targets, far less work than a cold start") {
     const Solve cold = solve(s, e1, alg);
-    const Solve warm = solve(s, e1, alg, &p0);
     const SkeletonPose near = test::blend(s, p0, p1, 0.97f);
     const Solve warm_near = solve(s, e1, alg, &near);
-    CHECK(warm_near.residual.iterations <= cold.residual.iterations);
-    (void)warm;
+    CHECK(warm_near.residual.converged);
+    CHECK(warm_near.residual.iterations == 0);
+    CHECK(warm_near.residual.tracking_steps > 0);
+    CHECK(warm_near.residual.tracking_steps < cold.residual.iterations + cold.residual.closure_steps);
   }
 }
 
