@@ -16,3 +16,6 @@ endif()
 # IK: one FABRIK / CCD solve on four workloads (bench/README.md, "## IK").
 add_executable(bench_ik bench_ik.cpp)
 target_link_libraries(bench_ik PRIVATE benchmark::benchmark deixis::ik deixis::engine deixis::weights deixis_warnings)
+
+# ONNX Runtime peer for the engine comparison: optional (bench/ort/CMakeLists.txt).
+add_subdirectory(ort)
