@@ -1,0 +1,103 @@
+// The two CSV files deixis writes (README.md, "deixis retarget"): the session
+// (the user's tracking and both targets) and the retarget output (the avatar's
+// effectors, the network's y0..y20, the solved skeleton's fingertip and head).
+// Columns are found by name in any order; unknown ones are ignored. Numbers are
+// parsed strictly: an empty field, a non-number or a NaN is an error naming
+// file, line and column, as the CLI does.
+import { InputError } from './errors.js';
+
+const pose7 = (p) => [`${p}_px`, `${p}_py`, `${p}_pz`, `${p}_qx`, `${p}_qy`, `${p}_qz`, `${p}_qw`];
+const xyz = (p) => [`${p}_x`, `${p}_y`, `${p}_z`];
+const pxyz = (p) => [`${p}_px`, `${p}_py`, `${p}_pz`];
+
+export const SESSION_REQUIRED = ['time', ...pose7('head'), ...pose7('hand'), ...pxyz('tip'),
+  ...xyz('user_target'), ...xyz('avatar_target')];
+export const OUTPUT_REQUIRED = ['time', ...pose7('head'), ...pose7('hand'), ...pxyz('tip'),
+  ...pxyz('ik_tip'), ...pxyz('ik_head')];
+// Optional text columns a session may carry (the paper's states, the action).
+const TEXT_COLUMNS = ['state', 'action'];
+const OPTIONAL_NUMERIC = ['frame', 'completion_state'];
+
+function splitLines(text) {
+  const lines = text.split('\n');
+  for (let i = 0; i < lines.length; ++i) if (lines[i].endsWith('\r')) lines[i] = lines[i].slice(0, -1);
+  while (lines.length && lines[lines.length - 1] === '') lines.pop();
+  return lines;
+}
+
+/// The header's kind: 'output' (has ik_tip_px), 'session' (has user_target_x) or null.
+export function csvKind(text) {
+  const nl = text.indexOf('\n');
+  const header = (nl < 0 ? text : text.slice(0, nl)).split(',').map((s) => s.trim());
+  if (header.includes('ik_tip_px')) return 'output';
+  if (header.includes('user_target_x')) return 'session';
+  return null;
+}
+
+/// Parses `text` as a CSV with the `required` columns. Returns
+/// { rows, columns: {name: Float64Array}, text: {name: string[]} }.
+export function parseCsv(text, file, required) {
+  if (typeof text !== 'string' || text.length === 0) throw new InputError(file, '', 'the file is empty');
+  if (text.indexOf('\0') >= 0) throw new InputError(file, '', 'contains NUL bytes: not a text CSV file');
+  const lines = splitLines(text);
+  if (lines.length === 0) throw new InputError(file, '', 'the file is empty');
+  const header = lines[0].split(',').map((s) => s.trim());
+  const index = new Map();
+  header.forEach((name, k) => { if (!index.has(name)) index.set(name, k); });
+  const missing = required.filter((n) => !index.has(n));
+  if (missing.length) {
+    throw new InputError(file, 'line 1', `missing column${missing.length > 1 ? 's' : ''} ${missing.join(', ')}`);
+  }
+  const rows = lines.length - 1;
+  if (rows === 0) throw new InputError(file, 'line 2', 'no data rows after the header');
+  const numeric = [...required, ...OPTIONAL_NUMERIC.filter((n) => index.has(n) && !required.includes(n))];
+  const cols = numeric.map((n) => index.get(n));
+  const out = numeric.map(() => new Float64Array(rows));
+  const textNames = TEXT_COLUMNS.filter((n) => index.has(n));
+  const textCols = textNames.map((n) => index.get(n));
+  const textOut = textNames.map(() => new Array(rows));
+  const width = header.length;
+  for (let r = 0; r < rows; ++r) {
+    const line = lines[r + 1];
+    const fields = line.split(',');
+    const lineNo = r + 2;
+    if (fields.length !== width) {
+      const what = fields.length < width ? 'truncated' : 'too long';
+      throw new InputError(file, `line ${lineNo}`,
+        `${what}: ${fields.length} field${fields.length === 1 ? '' : 's'}, the header has ${width}`);
+    }
+    for (let k = 0; k < cols.length; ++k) {
+      const s = fields[cols[k]];
+      const v = s.trim() === '' ? NaN : Number(s);
+      if (!Number.isFinite(v)) {
+        throw new InputError(file, `line ${lineNo}, column ${cols[k] + 1} (${numeric[k]})`,
+          s.trim() === '' ? 'empty field' : `'${s.slice(0, 40)}' is not a finite number`);
+      }
+      out[k][r] = v;
+    }
+    for (let k = 0; k < textCols.length; ++k) textOut[k][r] = fields[textCols[k]].trim();
+  }
+  const columns = {};
+  numeric.forEach((n, k) => { columns[n] = out[k]; });
+  const texts = {};
+  textNames.forEach((n, k) => { texts[n] = textOut[k]; });
+  checkTimeAndQuaternions(columns, file, rows);
+  return { rows, columns, text: texts };
+}
+
+function checkTimeAndQuaternions(c, file, rows) {
+  for (let r = 1; r < rows; ++r) {
+    if (!(c.time[r] > c.time[r - 1])) {
+      throw new InputError(file, `line ${r + 2}, column time`, `time ${c.time[r]} s does not increase (previous ${c.time[r - 1]} s)`);
+    }
+  }
+  for (const p of ['head', 'hand']) {
+    const qx = c[`${p}_qx`], qy = c[`${p}_qy`], qz = c[`${p}_qz`], qw = c[`${p}_qw`];
+    for (let r = 0; r < rows; ++r) {
+      const n = Math.hypot(qx[r], qy[r], qz[r], qw[r]);
+      if (Math.abs(n - 1) > 0.01) {
+        throw new InputError(file, `line ${r + 2}, columns ${p}_qx..${p}_qw`, `quaternion length ${n.toFixed(4)}, more than 1% off unit length`);
+      }
+    }
+  }
+}
