@@ -22,7 +22,14 @@ set(DEIXIS_DEVICES_PARSER_SOURCES
   vive_imu.cpp
   vive_light.cpp
   vive_watchman.cpp
-  tracking_frame.cpp)
+  tracking_frame.cpp
+  base_station.cpp
+  ootx.cpp
+  lh2_angles.cpp
+  light_solver.cpp
+  pose_filter.cpp
+  light_tracker.cpp
+  pose_replay.cpp)
 
 add_library(deixis_devices STATIC ${DEIXIS_DEVICES_PARSER_SOURCES} hidapi_device.cpp)
 add_library(deixis::devices ALIAS deixis_devices)

@@ -1,5 +1,6 @@
 #include "libsurvive_log.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -30,14 +31,38 @@ std::string parse_libsurvive_log(const std::string& text, LibsurviveLog& out) {
       if (line.find_first_not_of(" \t\r") != std::string::npos) ++out.ignored_lines;
       continue;
     }
-    if (type != "CONFIG" && type != "W" && type != "Y") {
+    const std::string where_line = "line " + std::to_string(out.lines);
+    auto read_pose = [&](LibsurvivePose& p) {
+      double v[7];
+      for (double& x : v)
+        if (!(ls >> x) || !std::isfinite(x)) return false;
+      p.position = {v[0], v[1], v[2]};
+      p.rotation = Eigen::Quaterniond(v[3], v[4], v[5], v[6]);
+      if (!(p.rotation.norm() > 0.5 && p.rotation.norm() < 1.5)) return false;
+      p.rotation.normalize();
+      p.time_s = std::strtod(time.c_str(), nullptr);
+      return std::isfinite(p.time_s);
+    };
+    if (type == "LH_POSE") {
+      LibsurvivePose p;
+      long long id = 0;
+      char* end = nullptr;
+      p.channel = static_cast<int>(std::strtol(device.c_str(), &end, 10));
+      if (*end != '\0' || !read_pose(p) || !(ls >> id)) return where_line + ": expected '<channel> LH_POSE x y z qw qx qy qz id'";
+      p.id = static_cast<std::uint32_t>(id & 0xffffffffll);
+      out.lighthouse_poses.push_back(p);
+      continue;
+    }
+    if (type != "CONFIG" && type != "W" && type != "Y" && type != "B" && type != "POSE") {
       ++out.ignored_lines;
       continue;
     }
     auto it = index.find(device);
     if (it == index.end()) {
       it = index.emplace(device, out.devices.size()).first;
-      out.devices.push_back({device, std::nullopt, {}, 0});
+      LibsurviveDeviceLog fresh;
+      fresh.codename = device;
+      out.devices.push_back(std::move(fresh));
     }
     LibsurviveDeviceLog& d = out.devices[it->second];
     const std::string where = "line " + std::to_string(out.lines);
@@ -54,7 +79,20 @@ std::string parse_libsurvive_log(const std::string& text, LibsurviveLog& out) {
           s.channel < 0)
         return where + ": expected 'W channel sensor ticks'";
       s.ticks = static_cast<std::uint32_t>(ticks);
+      s.time_s = std::strtod(time.c_str(), nullptr);
       d.sweeps.push_back(s);
+    } else if (type == "B") {
+      LibsurviveAngle a;
+      long long ticks = -1;
+      if (!(ls >> a.channel >> a.sensor >> ticks >> a.plane >> a.angle) || ticks < 0 || ticks > 0xffffffffll ||
+          !std::isfinite(a.angle))
+        return where + ": expected 'B channel sensor ticks plane angle'";
+      a.ticks = static_cast<std::uint32_t>(ticks);
+      d.angles.push_back(a);
+    } else if (type == "POSE") {
+      LibsurvivePose p;
+      if (!read_pose(p)) return where + ": expected 'POSE x y z qw qx qy qz'";
+      d.poses.push_back(p);
     } else {
       ++d.syncs;
     }

@@ -147,6 +147,18 @@ std::optional<ViveConfig> parse_config_json(const std::string& text, std::string
     if (it == imu->end()) continue;
     if (!read_vec3(*it, *f.dst)) return fail(std::string("IMU calibration '") + f.key + "' is not a finite 3-vector");
   }
+  // Frames placed by plus_x / plus_z / position (head, imu); ignored unless all three are finite 3-vectors.
+  for (auto [key, dst] : {std::pair<const char*, ViveConfig::Axes*>{"head", &c.head}, {"imu", &c.imu_axes}}) {
+    auto it = j.find(key);
+    if (it == j.end() || !it->is_object()) continue;
+    ViveConfig::Axes a;
+    auto px = it->find("plus_x"), pz = it->find("plus_z"), pos = it->find("position");
+    if (px == it->end() || pz == it->end() || pos == it->end()) continue;
+    if (!read_vec3(*px, a.plus_x) || !read_vec3(*pz, a.plus_z) || !read_vec3(*pos, a.position))
+      return fail(std::string("'") + key + "' frame is not made of finite 3-vectors");
+    a.present = a.plus_x.norm() > 0.5 && a.plus_z.norm() > 0.5;
+    if (a.present) *dst = a;
+  }
   if (error) error->clear();
   return c;
 }

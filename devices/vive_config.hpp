@@ -54,6 +54,15 @@ struct ViveConfig {
   std::vector<Eigen::Vector3d> sensor_normals;    ///< lighthouse_config.modelNormals, unit
   std::vector<int> channel_map;                   ///< raw sensor channel -> model index
   ImuCalibration imu;
+  /// A frame placed on the device by the configuration: unit axes plus_x and
+  /// plus_z and an origin, all in the model frame (light_tracker.hpp makes a Pose of it).
+  struct Axes {
+    bool present = false;
+    Eigen::Vector3d plus_x = Eigen::Vector3d::UnitX(), plus_z = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  };
+  Axes head;      ///< "head": the frame libsurvive and OpenVR report the device's pose in
+  Axes imu_axes;  ///< "imu": where the IMU frame sits
   bool is_hmd() const { return device_class == "hmd"; }
   std::size_t sensor_count() const { return sensor_positions.size(); }
 };

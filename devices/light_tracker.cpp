@@ -1,0 +1,152 @@
+#include "light_tracker.hpp"
+
+#include <cmath>
+
+#include "lighthouse_model.hpp"
+
+namespace deixis::devices {
+
+Pose pose_from_axes(const Eigen::Vector3d& plus_x, const Eigen::Vector3d& plus_z, const Eigen::Vector3d& position) {
+  const Eigen::Vector3d x = plus_x.normalized();
+  const Eigen::Vector3d z = (plus_z - plus_z.dot(x) * x).normalized();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  Pose p;
+  p.rotation = Eigen::Quaterniond(r).normalized();
+  p.position = position;
+  return p;
+}
+
+namespace {
+Pose axes_pose(const ViveConfig::Axes& a) { return a.present ? pose_from_axes(a.plus_x, a.plus_z, a.position) : Pose{}; }
+}  // namespace
+
+LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStation>& stations, PoseSink& sink,
+                           const LightTrackerSettings& settings)
+    : stations_(stations.size() > kMaxStations ? std::vector<BaseStation>(stations.begin(), stations.begin() + kMaxStations)
+                                               : stations),
+      channel_map_(config.channel_map),
+      sensor_count_(static_cast<int>(std::min<std::size_t>(config.sensor_count(), kMaxSensors))),
+      head_model_(axes_pose(config.head)),
+      imu_model_(axes_pose(config.imu_axes)),
+      sink_(sink),
+      settings_(settings),
+      solver_(LighthouseModelKind::lh2, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
+      filter_(settings.filter, imu_model_),
+      readings_(stations_.size()) {
+  station_of_channel_.fill(-1);
+  for (std::size_t i = 0; i < stations_.size(); ++i)
+    if (stations_[i].channel >= 0 && stations_[i].channel < kLh2Channels)
+      station_of_channel_[static_cast<std::size_t>(stations_[i].channel)] = static_cast<int>(i);
+}
+
+std::uint64_t LightTracker::unwrap(std::uint32_t ticks32) {
+  if (!have_clock_) {
+    have_clock_ = true;
+    clock_ = ticks32;
+    return clock_;
+  }
+  const auto step = static_cast<std::int32_t>(ticks32 - static_cast<std::uint32_t>(clock_));
+  const std::uint64_t t = static_cast<std::uint64_t>(static_cast<std::int64_t>(clock_) + step);
+  if (step > 0) clock_ = t;  // the clock follows the newest event; late events map behind it
+  return t;
+}
+
+void LightTracker::on_light(const LightPulse& p) {
+  Lh2Angle a;
+  if (p.channel >= kLh2Channels || !angles_.on_sweep(p, a)) return;
+  const int station = station_of_channel_[p.channel];
+  if (station < 0) {
+    ++counts_.unknown_channel;
+    return;
+  }
+  int sensor = p.sensor;
+  if (!channel_map_.empty()) sensor = p.sensor < channel_map_.size() ? channel_map_[p.sensor] : -1;
+  if (sensor < 0 || sensor >= sensor_count_) {
+    ++counts_.unmapped_sensor;
+    return;
+  }
+  Reading& r = readings_[static_cast<std::size_t>(station)][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(a.plane)];
+  r.have = true;
+  r.ticks = unwrap(p.start_ticks);
+  r.plane = a.plane;
+  r.angle = a.angle;
+  r.ambiguous = a.ambiguous;
+  r.other_angle = a.phase - (a.plane == 0 ? 4.0 : 2.0) * kPi / 3.0;
+}
+
+void LightTracker::on_sync(const LightSync& s) {
+  if (s.channel >= kLh2Channels) return;
+  const std::uint64_t now = unwrap(s.ticks);
+  if (angles_.on_sync(s)) {
+    const int station = station_of_channel_[s.channel];
+    if (station >= 0) solver_.set_calibration(station, angles_.ootx_station(s.channel).calibration);
+  }
+  if (station_of_channel_[s.channel] >= 0) solve(now);
+}
+
+void LightTracker::solve(std::uint64_t now) {
+  std::size_t n = 0;
+  std::uint64_t newest = 0;
+  for (std::size_t st = 0; st < readings_.size(); ++st) {
+    const auto window = static_cast<std::uint64_t>(settings_.window_turns * angles_.period_ticks(stations_[st].channel));
+    for (int k = 0; k < sensor_count_; ++k)
+      for (int plane = 0; plane < 2; ++plane) {
+        const Reading& r = readings_[st][static_cast<std::size_t>(k)][static_cast<std::size_t>(plane)];
+        if (!r.have || r.ticks + window < now || r.ticks > now + window || n >= batch_.size()) continue;
+        batch_[n++] = {static_cast<int>(st), k, plane, r.angle, r.ambiguous, r.other_angle};
+        newest = std::max(newest, r.ticks);
+      }
+  }
+  if (newest <= last_solve_ticks_ || static_cast<int>(n) < settings_.solver.min_measurements) return;
+  last_solve_ticks_ = newest;
+  ++counts_.solves;
+  if (!have_pose_) ++counts_.seeds;
+  LightSolution sol;
+  if (!solver_.solve(batch_.data(), n, have_pose_ ? &last_.model_world : nullptr, sol)) {
+    ++counts_.solve_failures;
+    // A failed solve from the last pose: seed afresh next time.
+    have_pose_ = false;
+    return;
+  }
+  have_pose_ = true;
+  last_ = sol;
+  last_light_ticks_ = now;
+  TrackedPose out;
+  out.kind = TrackedPose::Kind::light;
+  out.device_ticks = now;
+  out.host_ns = host_ns_;
+  out.model_world = sol.model_world;
+  out.head_world = sol.model_world * head_model_;
+  out.station_mask = sol.station_mask;
+  out.rms_rad = sol.rms_rad;
+  out.used = sol.used;
+  out.rejected = sol.rejected;
+  sink_.on_pose(out);
+  if (settings_.fuse_imu && have_imu_) filter_.correct(sol.model_world, imu_time_s_);
+}
+
+void LightTracker::on_imu(const ImuSample& s) {
+  if (!settings_.fuse_imu) return;
+  have_imu_ = true;
+  imu_time_s_ = s.time_s;
+  Pose fused;
+  if (!filter_.predict(s, fused)) return;
+  ++counts_.fused;
+  TrackedPose out;
+  out.kind = TrackedPose::Kind::fused;
+  out.device_ticks = s.ticks;
+  out.host_ns = host_ns_;
+  out.model_world = fused;
+  out.head_world = fused * head_model_;
+  out.station_mask = last_.station_mask;
+  out.rms_rad = last_.rms_rad;
+  out.used = last_.used;
+  out.rejected = last_.rejected;
+  out.light_age_s = filter_.light_age_s();
+  sink_.on_pose(out);
+}
+
+}  // namespace deixis::devices
