@@ -1,1 +1,27 @@
 deixis_header_module(engine DEPS deixis::features)
+
+# The hot kernels (engine/kernels/) compiled three times, for the x86-64
+# baseline (SSE2), AVX2 + FMA and AVX-512, and chosen once at start-up from
+# cpuid (kernels/dispatch.hpp). Each build's code lives in its own namespace
+# (simd/vec.hpp), so the three never share a symbol.
+add_library(deixis_engine_kernels STATIC kernels/dispatch.cpp kernels/isa_sse2.cpp)
+add_library(deixis::engine_kernels ALIAS deixis_engine_kernels)
+set_target_properties(deixis_engine_kernels PROPERTIES EXPORT_NAME engine_kernels POSITION_INDEPENDENT_CODE ON)
+target_include_directories(deixis_engine_kernels PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(deixis_engine_kernels PUBLIC cxx_std_17)
+target_compile_definitions(deixis_engine_kernels PUBLIC DEIXIS_ENGINE_DISPATCH=1)
+target_link_libraries(deixis_engine_kernels PRIVATE $<BUILD_INTERFACE:deixis_warnings>)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(deixis_engine_kernels PRIVATE kernels/isa_avx2.cpp kernels/isa_avx512.cpp)
+  target_compile_definitions(deixis_engine_kernels PRIVATE DEIXIS_KERNELS_X86=1)
+  set_source_files_properties(kernels/isa_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set(avx512_flags -mavx512f -mavx512vl -mavx512bw -mavx512dq -mavx2 -mfma)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # GCC 12's own avx512fintrin.h trips -Wuninitialized (GCC bug 105593, fixed in 13).
+    list(APPEND avx512_flags -Wno-uninitialized -Wno-maybe-uninitialized)
+  endif()
+  set_source_files_properties(kernels/isa_avx512.cpp PROPERTIES COMPILE_OPTIONS "${avx512_flags}")
+endif()
+target_link_libraries(deixis_engine INTERFACE deixis_engine_kernels)
+install(TARGETS deixis_engine_kernels EXPORT deixisTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,0 +1,67 @@
+// Start-up choice of the kernels' instruction set (dispatch.hpp).
+#include "dispatch.hpp"
+
+#include <cstring>
+
+namespace deixis {
+
+const NetworkKernels& network_kernels_sse2() noexcept;
+#if defined(DEIXIS_KERNELS_X86)
+const NetworkKernels& network_kernels_avx2() noexcept;
+const NetworkKernels& network_kernels_avx512() noexcept;
+#endif
+
+namespace {
+
+// __builtin_cpu_supports checks the OS's register support (XCR0) too.
+bool cpu_has_avx512() noexcept {
+#if defined(DEIXIS_KERNELS_X86)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+         __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
+}
+
+bool cpu_has_avx2() noexcept {
+#if defined(DEIXIS_KERNELS_X86)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
+}
+
+const NetworkKernels& choose() noexcept {
+#if defined(DEIXIS_KERNELS_X86)
+  if (cpu_has_avx512()) return network_kernels_avx512();
+  if (cpu_has_avx2()) return network_kernels_avx2();
+#endif
+  return network_kernels_sse2();
+}
+
+}  // namespace
+
+const NetworkKernels& best_network_kernels() noexcept {
+  static const NetworkKernels& chosen = choose();
+  return chosen;
+}
+
+const NetworkKernels* network_kernels_for(const char* isa) noexcept {
+  if (std::strcmp(isa, "sse2") == 0 || std::strcmp(isa, network_kernels_sse2().isa) == 0)
+    return &network_kernels_sse2();
+#if defined(DEIXIS_KERNELS_X86)
+  if (std::strcmp(isa, "avx2") == 0) return cpu_has_avx2() ? &network_kernels_avx2() : nullptr;
+  if (std::strcmp(isa, "avx512") == 0) return cpu_has_avx512() ? &network_kernels_avx512() : nullptr;
+#endif
+  return nullptr;
+}
+
+namespace {
+// Chosen at start-up, so no frame pays for the first call.
+[[maybe_unused]] const bool g_chosen_at_startup = (best_network_kernels(), true);
+}  // namespace
+
+}  // namespace deixis

@@ -1,0 +1,77 @@
+#pragma once
+// Gated expert layers at register level (the plain form is in
+// ../angle_net.hpp and ../expert_layer.hpp). With the experts side by side:
+//   products p = W0cat^T x + b0cat          (E blocks of 16: W0_e^T x + b0_e)
+//   hidden   h = ELU(s * sum_e g_e p_e + t)  (eval batch-norm: scale s, shift t)
+//   output   o = sum_e W1_e^T (g_e h) + sum_e g_e b1_e
+// The products depend on the input only, not on the gate, so a sliding
+// window computes them once per new frame (expert_products); the rest runs
+// per window. AngleNet's output only feeds the recurrent module through
+// z_user + z_avatar, and the second layer is linear, so both windows go
+// through it at once: o = sum_e W1_e^T (g_user,e h_user + g_avatar,e h_avatar)
+// + sum_e (g_user,e + g_avatar,e) b1_e (expert_output with two sides).
+#include "../simd/vec_math.hpp"
+#include "packed_network.hpp"
+
+namespace deixis::DEIXIS_SIMD_NS {
+
+inline constexpr int kKernelExperts = 6;
+inline constexpr int kKernelHidden = 16;
+
+/// p[96] = W0cat^T x + b0cat for one input x[In].
+template <int In, int OutP>
+DEIXIS_SIMD_INLINE void expert_products(const PackedExperts<In, OutP>& w, const float* x, float* p) {
+  using V = Vec<kKernelHidden>;
+  V acc[kKernelExperts];
+  for (int e = 0; e < kKernelExperts; ++e) acc[e] = V::load(w.b0 + e * kKernelHidden);
+  for (int k = 0; k < In; ++k) {
+    const V xk = V::set1(x[k]);
+    for (int e = 0; e < kKernelExperts; ++e) acc[e] = fma(V::load(w.w0[k] + e * kKernelHidden), xk, acc[e]);
+  }
+  for (int e = 0; e < kKernelExperts; ++e) acc[e].store(p + e * kKernelHidden);
+}
+
+/// h = ELU(s * sum_e g_e p_e + t): one frame's hidden layer from its products.
+template <int In, int OutP>
+DEIXIS_SIMD_INLINE Vec<kKernelHidden> expert_hidden(const PackedExperts<In, OutP>& w, const float* p,
+                                                    const float* gate) {
+  using V = Vec<kKernelHidden>;
+  V blend = V::load(p) * V::set1(gate[0]);
+  for (int e = 1; e < kKernelExperts; ++e) blend = fma(V::load(p + e * kKernelHidden), V::set1(gate[e]), blend);
+  return elu(fma(blend, V::load(w.bn_scale), V::load(w.bn_shift)));
+}
+
+/// o[OutP] = sum over the `Sides` (1 or 2) of sum_e W1_e^T (g_e h) + g_e b1_e.
+/// Two accumulators per output vector (even and odd experts) keep the
+/// chains short.
+template <int Sides, int In, int OutP>
+DEIXIS_SIMD_INLINE void expert_output(const PackedExperts<In, OutP>& w, const Vec<kKernelHidden> (&h)[Sides],
+                                      const float* const (&gate)[Sides], float* out) {
+  using V = Vec<kKernelHidden>;
+  constexpr int kOut = OutP / kKernelHidden;
+  alignas(64) float gh[kKernelExperts][kKernelHidden];  // g_e h, summed over the sides
+  for (int e = 0; e < kKernelExperts; ++e) {
+    V v = h[0] * V::set1(gate[0][e]);
+    if constexpr (Sides == 2) v = fma(h[1], V::set1(gate[1][e]), v);
+    v.store(gh[e]);
+  }
+  V acc[2][kOut];
+  for (int o = 0; o < kOut; ++o) {
+    acc[0][o] = V::zero();
+    acc[1][o] = V::zero();
+  }
+  for (int e = 0; e < kKernelExperts; ++e) {
+    float g = gate[0][e];
+    if constexpr (Sides == 2) g += gate[1][e];
+    const V ge = V::set1(g);
+    for (int o = 0; o < kOut; ++o) acc[e & 1][o] = fma(V::load(w.b1[e] + o * kKernelHidden), ge, acc[e & 1][o]);
+    for (int k = 0; k < kKernelHidden; ++k) {
+      const V ghk = V::set1(gh[e][k]);
+      for (int o = 0; o < kOut; ++o)
+        acc[e & 1][o] = fma(V::load(w.w1[e][k] + o * kKernelHidden), ghk, acc[e & 1][o]);
+    }
+  }
+  for (int o = 0; o < kOut; ++o) (acc[0][o] + acc[1][o]).store(out + o * kKernelHidden);
+}
+
+}  // namespace deixis::DEIXIS_SIMD_NS

@@ -1,0 +1,6 @@
+// The hot kernels compiled for avx2 (flags set in engine/CMakeLists.txt).
+#include "network_kernels.hpp"
+
+namespace deixis {
+const NetworkKernels& network_kernels_avx2() noexcept { return DEIXIS_SIMD_NS::network_kernels_table(); }
+}  // namespace deixis

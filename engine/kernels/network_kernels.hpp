@@ -1,0 +1,123 @@
+#pragma once
+// The window forward from the kernels (gru_kernel.hpp, expert_kernel.hpp),
+// in this translation unit's instruction set, and its NetworkKernels table.
+// Same stages and order as the plain ../model.hpp:
+//   gate:    2-layer GRU (3 -> 6) over each window's target features, from a
+//            zero state, softmax per frame (eq. 1);
+//   forward: z_t = AngleNet(user frame t) + AngleNet(avatar frame t) from the
+//            kept first-layer products (eq. 2), c = the 2-layer recurrent
+//            GRU over z (eq. 3), y = MotionNet([c, scale]) with the avatar's
+//            last gate (eq. 4).
+// Several avatars go through each stage together in blocks (kBlock GRU
+// sequences in lockstep, one column load for all of them).
+#include "expert_kernel.hpp"
+#include "gru_kernel.hpp"
+#include "kernel_table.hpp"
+
+namespace deixis::DEIXIS_SIMD_NS {
+
+inline constexpr int kKernelFrames = 20, kKernelRow = 16, kKernelTargetRow = 12, kKernelOutputs = 21;
+inline constexpr int kKernelProducts = kKernelExperts * kKernelHidden;
+
+/// Softmax of the 6 real lanes of a gating state, the maximum subtracted first.
+DEIXIS_SIMD_INLINE void softmax6(const float* logits, float* gate) {
+  float m = logits[0];
+  for (int e = 1; e < kKernelExperts; ++e) m = logits[e] > m ? logits[e] : m;
+  alignas(32) float ex[8];
+  exp(Vec<8>::load(logits) - Vec<8>::set1(m)).store(ex);
+  float sum = 0.0f;
+  for (int e = 0; e < kKernelExperts; ++e) sum += ex[e];
+  const float inv = 1.0f / sum;
+  for (int e = 0; e < kKernelExperts; ++e) gate[e] = ex[e] * inv;
+}
+
+/// S windows' gates: windows[s] is a 16 x 20 window, gates[s] its 6 x 20 gate.
+template <int S>
+inline void gate_windows(const PackedNetwork& net, const float* const (&windows)[S], float* const (&gates)[S]) {
+  const float* x[S];
+  for (int s = 0; s < S; ++s) x[s] = windows[s] + kKernelTargetRow;
+  gru2_run<kKernelFrames>(net.gating0, net.gating1, x, kKernelRow, [&](int t, const GruState<8, S>& st) {
+    for (int s = 0; s < S; ++s) softmax6(st.h_floats[s], gates[s] + t * kKernelExperts);
+  });
+}
+
+inline void gate(const PackedNetwork& net, const GateArgs* a, int count) noexcept {
+  int b = 0;
+  for (; b + 2 <= count; b += 2) {  // two avatars: four windows in lockstep
+    const float* const w[4] = {a[b].user_window, a[b].avatar_window, a[b + 1].user_window, a[b + 1].avatar_window};
+    float* const g[4] = {a[b].gate_user, a[b].gate_avatar, a[b + 1].gate_user, a[b + 1].gate_avatar};
+    gate_windows<4>(net, w, g);
+  }
+  for (; b < count; ++b) {
+    const float* const w[2] = {a[b].user_window, a[b].avatar_window};
+    float* const g[2] = {a[b].gate_user, a[b].gate_avatar};
+    gate_windows<2>(net, w, g);
+  }
+}
+
+/// MotionNet on [c, scale] with the avatar's last gate: y[21].
+DEIXIS_SIMD_INLINE void motion_net(const PackedNetwork& net, const float* c_and_scale, const float* gate, float* y) {
+  alignas(64) float products[kKernelProducts];
+  alignas(64) float out[32];
+  expert_products(net.motion, c_and_scale, products);
+  const Vec<kKernelHidden> h[1] = {expert_hidden(net.motion, products, gate)};
+  const float* const g[1] = {gate};
+  expert_output<1>(net.motion, h, g, out);
+  for (int k = 0; k < kKernelOutputs; ++k) y[k] = out[k];
+}
+
+template <int S>
+inline void forward_block(const PackedNetwork& net, const ForwardArgs* a) {
+  alignas(64) float z[S][kKernelFrames][kKernelHidden];  // z_user + z_avatar per frame
+  for (int s = 0; s < S; ++s) {
+    for (int t = 0; t < kKernelFrames; ++t) {
+      const float* const g[2] = {a[s].gate_user + t * kKernelExperts, a[s].gate_avatar + t * kKernelExperts};
+      const Vec<kKernelHidden> h[2] = {expert_hidden(net.angle, a[s].products_user + t * kKernelProducts, g[0]),
+                                       expert_hidden(net.angle, a[s].products_avatar + t * kKernelProducts, g[1])};
+      expert_output<2>(net.angle, h, g, z[s][t]);
+    }
+  }
+  alignas(64) float c[S][kKernelHidden + 1];
+  const float* x[S];
+  for (int s = 0; s < S; ++s) x[s] = z[s][0];
+  gru2_run<kKernelFrames>(net.recurrent0, net.recurrent1, x, kKernelHidden,
+                          [&](int t, const GruState<kKernelHidden, S>& st) {
+                            if (t != kKernelFrames - 1) return;
+                            for (int s = 0; s < S; ++s)
+                              for (int k = 0; k < kKernelHidden; ++k) c[s][k] = st.h_floats[s][k];
+                          });
+  for (int s = 0; s < S; ++s) {
+    c[s][kKernelHidden] = a[s].avatar_scale;
+    motion_net(net, c[s], a[s].gate_avatar + (kKernelFrames - 1) * kKernelExperts, a[s].y);
+  }
+}
+
+inline void forward(const PackedNetwork& net, const ForwardArgs* a, int count) noexcept {
+  constexpr int kBlock = 4;
+  int b = 0;
+  for (; b + kBlock <= count; b += kBlock) forward_block<kBlock>(net, a + b);
+  for (; b < count; ++b) forward_block<1>(net, a + b);
+}
+
+inline void angle_products(const PackedNetwork& net, const float* angles, float* products) noexcept {
+  expert_products(net.angle, angles, products);
+}
+
+inline void activations(const float* x, int n, float* exp_x, float* logistic_x, float* tanh_x,
+                        float* elu_x) noexcept {
+  for (int k = 0; k + 16 <= n; k += 16) {
+    const Vec<16> v = Vec<16>::load(x + k);
+    exp(v).store(exp_x + k);
+    logistic(v).store(logistic_x + k);
+    tanh(v).store(tanh_x + k);
+    elu(v).store(elu_x + k);
+  }
+}
+
+/// This instruction set's table.
+inline const NetworkKernels& network_kernels_table() noexcept {
+  static constexpr NetworkKernels table{kIsaName, &angle_products, &gate, &forward, &activations};
+  return table;
+}
+
+}  // namespace deixis::DEIXIS_SIMD_NS

@@ -1,0 +1,207 @@
+#pragma once
+// Fixed-width float vectors for the engine's hot kernels, built from the
+// widest registers the translation unit is compiled for: AVX-512 (zmm),
+// AVX2 + FMA (ymm), SSE2 (xmm, the x86-64 baseline), or plain floats
+// elsewhere. Vec<8> holds the gating GRU's 6 units (padded), Vec<16> the
+// latent width; the same kernel source serves every instruction set.
+//
+// Everything here lives in a namespace named after the instruction set
+// (deixis::simd_avx512, simd_avx2, simd_sse2, simd_scalar), so translation
+// units compiled with different flags never share a symbol (no ODR clash,
+// no AVX-512 code reached from a baseline caller). No Eigen and no standard
+// library templates inside: their instantiations would be shared.
+//
+// fma(a, b, c) = a * b + c: fused (one rounding) where the ISA has FMA,
+// a multiply then an add on SSE2, so results differ between ISAs by float
+// rounding only.
+#if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+#if defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
+#define DEIXIS_SIMD_NS simd_avx512
+#define DEIXIS_SIMD_MAX_LANES 16
+#elif defined(__AVX2__) && defined(__FMA__)
+#define DEIXIS_SIMD_NS simd_avx2
+#define DEIXIS_SIMD_MAX_LANES 8
+#elif defined(__SSE2__)
+#define DEIXIS_SIMD_NS simd_sse2
+#define DEIXIS_SIMD_MAX_LANES 4
+#else
+#define DEIXIS_SIMD_NS simd_scalar
+#define DEIXIS_SIMD_MAX_LANES 1
+#endif
+
+#if defined(__GNUC__)
+#define DEIXIS_SIMD_INLINE inline __attribute__((always_inline))
+#else
+#define DEIXIS_SIMD_INLINE inline
+#endif
+
+namespace deixis::DEIXIS_SIMD_NS {
+
+/// The instruction set this namespace was compiled for.
+inline constexpr const char* kIsaName =
+    DEIXIS_SIMD_MAX_LANES == 16 ? "avx512" : DEIXIS_SIMD_MAX_LANES == 8 ? "avx2" : DEIXIS_SIMD_MAX_LANES == 4 ? "sse2" : "scalar";
+
+// One native register of L lanes and its operations.
+template <int L>
+struct Reg;
+
+#if DEIXIS_SIMD_MAX_LANES >= 4
+template <>
+struct Reg<4> {
+  __m128 v;
+  static DEIXIS_SIMD_INLINE Reg load(const float* p) { return {_mm_loadu_ps(p)}; }
+  DEIXIS_SIMD_INLINE void store(float* p) const { _mm_storeu_ps(p, v); }
+  static DEIXIS_SIMD_INLINE Reg set1(float x) { return {_mm_set1_ps(x)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator+(Reg a, Reg b) { return {_mm_add_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator-(Reg a, Reg b) { return {_mm_sub_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {_mm_mul_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {_mm_div_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) {
+#if defined(__FMA__)
+    return {_mm_fmadd_ps(a.v, b.v, c.v)};
+#else
+    return {_mm_add_ps(_mm_mul_ps(a.v, b.v), c.v)};
+#endif
+  }
+  friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {_mm_max_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {_mm_min_ps(a.v, b.v)}; }
+  /// n = round-to-nearest(y) as a float, and 2^n (for |n| <= 126).
+  friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
+    const __m128i i = _mm_cvtps_epi32(y.v);
+    n.v = _mm_cvtepi32_ps(i);
+    pow2n.v = _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(i, _mm_set1_epi32(127)), 23));
+  }
+};
+#endif
+
+#if DEIXIS_SIMD_MAX_LANES >= 8
+template <>
+struct Reg<8> {
+  __m256 v;
+  static DEIXIS_SIMD_INLINE Reg load(const float* p) { return {_mm256_loadu_ps(p)}; }
+  DEIXIS_SIMD_INLINE void store(float* p) const { _mm256_storeu_ps(p, v); }
+  static DEIXIS_SIMD_INLINE Reg set1(float x) { return {_mm256_set1_ps(x)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator+(Reg a, Reg b) { return {_mm256_add_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator-(Reg a, Reg b) { return {_mm256_sub_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {_mm256_mul_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {_mm256_div_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {_mm256_fmadd_ps(a.v, b.v, c.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {_mm256_max_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {_mm256_min_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
+    const __m256i i = _mm256_cvtps_epi32(y.v);
+    n.v = _mm256_cvtepi32_ps(i);
+    pow2n.v = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_add_epi32(i, _mm256_set1_epi32(127)), 23));
+  }
+};
+#endif
+
+#if DEIXIS_SIMD_MAX_LANES >= 16
+template <>
+struct Reg<16> {
+  __m512 v;
+  static DEIXIS_SIMD_INLINE Reg load(const float* p) { return {_mm512_loadu_ps(p)}; }
+  DEIXIS_SIMD_INLINE void store(float* p) const { _mm512_storeu_ps(p, v); }
+  static DEIXIS_SIMD_INLINE Reg set1(float x) { return {_mm512_set1_ps(x)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator+(Reg a, Reg b) { return {_mm512_add_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator-(Reg a, Reg b) { return {_mm512_sub_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {_mm512_mul_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {_mm512_div_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {_mm512_fmadd_ps(a.v, b.v, c.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {_mm512_max_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {_mm512_min_ps(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
+    const __m512i i = _mm512_cvtps_epi32(y.v);
+    n.v = _mm512_cvtepi32_ps(i);
+    pow2n.v = _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_add_epi32(i, _mm512_set1_epi32(127)), 23));
+  }
+};
+#endif
+
+#if DEIXIS_SIMD_MAX_LANES == 1
+template <>
+struct Reg<1> {
+  float v;
+  static DEIXIS_SIMD_INLINE Reg load(const float* p) { return {*p}; }
+  DEIXIS_SIMD_INLINE void store(float* p) const { *p = v; }
+  static DEIXIS_SIMD_INLINE Reg set1(float x) { return {x}; }
+  friend DEIXIS_SIMD_INLINE Reg operator+(Reg a, Reg b) { return {a.v + b.v}; }
+  friend DEIXIS_SIMD_INLINE Reg operator-(Reg a, Reg b) { return {a.v - b.v}; }
+  friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {a.v * b.v}; }
+  friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {a.v / b.v}; }
+  friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {a.v * b.v + c.v}; }
+  friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {a.v > b.v ? a.v : b.v}; }
+  friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {a.v < b.v ? a.v : b.v}; }
+  friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
+    const int i = static_cast<int>(y.v >= 0.0f ? y.v + 0.5f : y.v - 0.5f);
+    n.v = static_cast<float>(i);
+    const unsigned bits = static_cast<unsigned>(i + 127) << 23;
+    __builtin_memcpy(&pow2n.v, &bits, sizeof bits);
+  }
+};
+#endif
+
+/// N floats as N / L native registers of L lanes (L = min(N, widest)).
+template <int N>
+struct Vec {
+  static constexpr int L = N < DEIXIS_SIMD_MAX_LANES ? N : DEIXIS_SIMD_MAX_LANES;
+  static constexpr int R = N / L;
+  static_assert(N % L == 0, "a width the registers divide");
+  Reg<L> r[R];
+
+  static DEIXIS_SIMD_INLINE Vec load(const float* p) {
+    Vec o;
+    for (int k = 0; k < R; ++k) o.r[k] = Reg<L>::load(p + k * L);
+    return o;
+  }
+  DEIXIS_SIMD_INLINE void store(float* p) const {
+    for (int k = 0; k < R; ++k) r[k].store(p + k * L);
+  }
+  static DEIXIS_SIMD_INLINE Vec set1(float x) {
+    Vec o;
+    for (int k = 0; k < R; ++k) o.r[k] = Reg<L>::set1(x);
+    return o;
+  }
+  static DEIXIS_SIMD_INLINE Vec zero() { return set1(0.0f); }
+};
+
+#define DEIXIS_VEC_BINARY(OP)                                        \
+  template <int N>                                                   \
+  DEIXIS_SIMD_INLINE Vec<N> operator OP(Vec<N> a, Vec<N> b) {        \
+    Vec<N> o;                                                        \
+    for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = a.r[k] OP b.r[k];   \
+    return o;                                                        \
+  }
+DEIXIS_VEC_BINARY(+)
+DEIXIS_VEC_BINARY(-)
+DEIXIS_VEC_BINARY(*)
+DEIXIS_VEC_BINARY(/)
+#undef DEIXIS_VEC_BINARY
+
+template <int N>
+DEIXIS_SIMD_INLINE Vec<N> fma(Vec<N> a, Vec<N> b, Vec<N> c) {
+  Vec<N> o;
+  for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = fma(a.r[k], b.r[k], c.r[k]);
+  return o;
+}
+template <int N>
+DEIXIS_SIMD_INLINE Vec<N> max(Vec<N> a, Vec<N> b) {
+  Vec<N> o;
+  for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = max(a.r[k], b.r[k]);
+  return o;
+}
+template <int N>
+DEIXIS_SIMD_INLINE Vec<N> min(Vec<N> a, Vec<N> b) {
+  Vec<N> o;
+  for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = min(a.r[k], b.r[k]);
+  return o;
+}
+template <int N>
+DEIXIS_SIMD_INLINE void round_pow2(Vec<N> y, Vec<N>& n, Vec<N>& pow2n) {
+  for (int k = 0; k < Vec<N>::R; ++k) round_pow2(y.r[k], n.r[k], pow2n.r[k]);
+}
+
+}  // namespace deixis::DEIXIS_SIMD_NS

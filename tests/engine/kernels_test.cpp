@@ -1,0 +1,173 @@
+// Every build of the hot kernels (engine/kernels/) that this CPU runs,
+// against the plain Eigen path of engine/model.hpp: the activations against
+// double precision, and the gating, AngleNet products and the rest of the
+// forward on random models, one avatar and batches.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "engine/kernels/dispatch.hpp"
+#include "engine/kernels/pack.hpp"
+#include "engine/model.hpp"
+#include "support/random_model.hpp"
+
+using namespace deixis;
+
+namespace {
+
+std::vector<const NetworkKernels*> available_kernels() {
+  std::vector<const NetworkKernels*> out;
+  for (const char* isa : {"sse2", "avx2", "avx512", "scalar"})
+    if (const NetworkKernels* k = network_kernels_for(isa)) out.push_back(k);
+  return out;
+}
+
+InputWindow random_window(std::mt19937& rng, float scale) {
+  std::uniform_real_distribution<float> angle(-3.1f, 3.1f), positive(0.0f, 3.1f), d(0.2f, 1.0f);
+  InputWindow w;
+  for (int t = 0; t < kWindowFrames; ++t) {
+    for (int k = 0; k < 12; ++k) w(k, t) = angle(rng);
+    w(12, t) = positive(rng);
+    w(13, t) = positive(rng);
+    w(14, t) = d(rng);
+    w(15, t) = scale;
+  }
+  return w;
+}
+
+template <typename A, typename B>
+double max_abs_diff(const A& a, const B& b) {
+  return static_cast<double>((a - b).cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+
+TEST_CASE("the dispatcher picks a build this CPU runs, and the baseline is always there", "[engine][kernels]") {
+  const NetworkKernels& best = best_network_kernels();
+  INFO("best: " << best.isa);
+  REQUIRE(network_kernels_for(best.isa) == &best);
+  CHECK(network_kernels_for("no-such-isa") == nullptr);
+  const auto all = available_kernels();
+  CHECK(!all.empty());
+  // The widest available is the one chosen.
+  CHECK(std::string(all.back()->isa) == best.isa);
+}
+
+TEST_CASE("vectorised exp, logistic, tanh and ELU are within their stated error", "[engine][kernels]") {
+  std::vector<float> x;
+  for (float v = -30.0f; v <= 30.0f; v += 0.00137f) x.push_back(v);
+  for (float v : {-200.0f, -88.0f, -87.0f, -1e-30f, 0.0f, 1e-30f, 1e-7f, -1e-7f, 87.0f, 88.0f, 200.0f}) x.push_back(v);
+  while (x.size() % 16) x.push_back(0.5f);
+  const int n = static_cast<int>(x.size());
+  for (const NetworkKernels* k : available_kernels()) {
+    std::vector<float> e(x.size()), lg(x.size()), th(x.size()), el(x.size());
+    k->activations(x.data(), n, e.data(), lg.data(), th.data(), el.data());
+    double exp_rel = 0, lg_abs = 0, th_abs = 0, elu_abs = 0;
+    for (int i = 0; i < n; ++i) {
+      const double v = x[static_cast<std::size_t>(i)];
+      const std::size_t u = static_cast<std::size_t>(i);
+      if (v > -87.0 && v < 88.0) exp_rel = std::max(exp_rel, std::abs(e[u] - std::exp(v)) / std::exp(v));
+      lg_abs = std::max(lg_abs, std::abs(lg[u] - 1.0 / (1.0 + std::exp(-v))));
+      th_abs = std::max(th_abs, std::abs(th[u] - std::tanh(v)));
+      elu_abs = std::max(elu_abs, std::abs(el[u] - (v > 0 ? v : std::expm1(v))));
+      REQUIRE(std::isfinite(lg[u]));
+      REQUIRE(std::isfinite(th[u]));
+    }
+    INFO(k->isa << ": exp rel " << exp_rel << ", logistic " << lg_abs << ", tanh " << th_abs << ", elu " << elu_abs);
+    // The bounds stated in engine/simd/vec_math.hpp (2 ulp = 2.4e-7 relative).
+    CHECK(exp_rel <= 2.4e-7);
+    CHECK(lg_abs <= 1.5e-7);
+    CHECK(th_abs <= 3e-7);
+    CHECK(elu_abs <= 1.5e-7);
+    WARN(k->isa << ": max errors: exp " << exp_rel << " (relative), logistic " << lg_abs << ", tanh " << th_abs
+                << ", elu " << elu_abs << " (absolute)");
+  }
+}
+
+TEST_CASE("each kernel build equals the plain network: gates, products, forward", "[engine][kernels]") {
+  for (unsigned seed : {11u, 12u, 13u}) {
+    const auto model = testing::random_model(seed);
+    auto packed = std::make_unique<PackedNetwork>();
+    pack_network(*model, *packed);
+    std::mt19937 rng(seed);
+    for (int c = 0; c < 3; ++c) {
+      const InputWindow user = random_window(rng, 1.0f), avatar = random_window(rng, 0.95f);
+      ForwardScratch plain;
+      NetworkOutput y_plain;
+      forward_window(*model, user, avatar, y_plain, plain);
+      for (const NetworkKernels* k : available_kernels()) {
+        INFO("seed " << seed << " case " << c << " isa " << k->isa);
+        WindowGate gu, ga;
+        const GateArgs g{user.data(), avatar.data(), gu.data(), ga.data()};
+        k->gate(*packed, &g, 1);
+        CHECK(max_abs_diff(gu, plain.gate_user) < 2e-6);
+        CHECK(max_abs_diff(ga, plain.gate_avatar) < 2e-6);
+        WindowProducts pu, pa;
+        for (int t = 0; t < kWindowFrames; ++t) {
+          const Eigen::Matrix<float, kAngleInputs, 1> au = user.col(t).head<kAngleInputs>();
+          const Eigen::Matrix<float, kAngleInputs, 1> aa = avatar.col(t).head<kAngleInputs>();
+          k->angle_products(*packed, au.data(), pu.col(t).data());
+          k->angle_products(*packed, aa.data(), pa.col(t).data());
+        }
+        CHECK(max_abs_diff(pu, plain.products_user) < 1e-5);
+        CHECK(max_abs_diff(pa, plain.products_avatar) < 1e-5);
+        // The rest of the forward on the plain gates and products: only this stage differs.
+        NetworkOutput y;
+        const ForwardArgs f{plain.products_user.data(), plain.products_avatar.data(), plain.gate_user.data(),
+                            plain.gate_avatar.data(), avatar(kScaleOffset, kWindowFrames - 1), y.data()};
+        k->forward(*packed, &f, 1);
+        CHECK(max_abs_diff(y, y_plain) < 1e-5 * (1.0 + y_plain.cwiseAbs().maxCoeff()));
+      }
+    }
+  }
+}
+
+TEST_CASE("batched kernels give each avatar what it gets alone", "[engine][kernels]") {
+  const auto model = testing::random_model(14);
+  auto packed = std::make_unique<PackedNetwork>();
+  pack_network(*model, *packed);
+  std::mt19937 rng(7);
+  constexpr int kAvatars = 7;  // a block of 4 or two pairs, and the remainder alone
+  std::vector<InputWindow> users, avatars;
+  for (int b = 0; b < kAvatars; ++b) {
+    users.push_back(random_window(rng, 1.0f));
+    avatars.push_back(random_window(rng, 0.9f + 0.02f * static_cast<float>(b)));
+  }
+  for (const NetworkKernels* k : available_kernels()) {
+    INFO(k->isa);
+    std::vector<WindowGate> gu(kAvatars), ga(kAvatars), gu1(kAvatars), ga1(kAvatars);
+    std::vector<GateArgs> gargs;
+    for (int b = 0; b < kAvatars; ++b)
+      gargs.push_back({users[b].data(), avatars[b].data(), gu[b].data(), ga[b].data()});
+    k->gate(*packed, gargs.data(), kAvatars);
+    std::vector<WindowProducts> pu(kAvatars), pa(kAvatars);
+    std::vector<NetworkOutput> y(kAvatars), y1(kAvatars);
+    std::vector<ForwardArgs> fargs;
+    for (int b = 0; b < kAvatars; ++b) {
+      const GateArgs alone{users[b].data(), avatars[b].data(), gu1[b].data(), ga1[b].data()};
+      k->gate(*packed, &alone, 1);
+      CHECK(max_abs_diff(gu[b], gu1[b]) < 1e-6);
+      CHECK(max_abs_diff(ga[b], ga1[b]) < 1e-6);
+      for (int t = 0; t < kWindowFrames; ++t) {
+        const Eigen::Matrix<float, kAngleInputs, 1> au = users[b].col(t).head<kAngleInputs>();
+        const Eigen::Matrix<float, kAngleInputs, 1> aa = avatars[b].col(t).head<kAngleInputs>();
+        k->angle_products(*packed, au.data(), pu[b].col(t).data());
+        k->angle_products(*packed, aa.data(), pa[b].col(t).data());
+      }
+      fargs.push_back({pu[b].data(), pa[b].data(), gu[b].data(), ga[b].data(), avatars[b](kScaleOffset, 19), y[b].data()});
+    }
+    k->forward(*packed, fargs.data(), kAvatars);
+    for (int b = 0; b < kAvatars; ++b) {
+      ForwardArgs alone = fargs[static_cast<std::size_t>(b)];
+      alone.y = y1[b].data();
+      k->forward(*packed, &alone, 1);
+      INFO("avatar " << b);
+      CHECK(max_abs_diff(y[b], y1[b]) < 2e-6 * (1.0 + y1[b].cwiseAbs().maxCoeff()));
+      CHECK(y[b].allFinite());
+    }
+  }
+}
