@@ -142,7 +142,8 @@ function labelStage() {
   v.avatar.label.textContent = stage.layout === 'overlay' ? `both rooms overlaid, the avatar's camera (${mode('avatar')})` : `avatar's room (${mode('avatar')})`;
 }
 
-function setData(d) {
+function setData(d, keepView = false) {
+  keepView = keepView && !!data;
   data = d;
   labelStage();
   ui.empty.hidden = true;
@@ -162,15 +163,16 @@ function setData(d) {
     stage.setOrbit(k, [head[0] - 2.6 * fx + 1.4 * rx, head[1] + 0.7, head[2] - 2.6 * fz + 1.4 * rz],
       [head[0] + 0.8 * fx, head[1] - 0.5, head[2] + 0.8 * fz], 55);
   };
-  if (d.session) place('user', d.userRootOrigin, d.userYawDeg);
-  if (d.output) { const c = d.output.columns; place('avatar', [c.head_px[0], c.head_py[0], c.head_pz[0]], d.avatarYawDeg); }
-  else if (d.session) place('avatar', [d.session.columns.avatar_target_x[0], 0, 0], 0);
+  if (keepView) { /* a live stream grows: the cameras stay where the viewer put them */ }
+  else if (d.session) place('user', d.userRootOrigin, d.userYawDeg);
+  if (keepView) { /* likewise */ } else if (d.output) { const c = d.output.columns; place('avatar', [c.head_px[0], c.head_py[0], c.head_pz[0]], d.avatarYawDeg); }
+  else if (d.session) place('avatar', [0, d.userRootOrigin[1], 0], d.avatarYawDeg);
   const cs = d.completionFrames;
   plots[0].setData(d.avatar ? d.avatar.he : null, d.time, cs);
   plots[1].setData(d.avatar ? d.avatar.ve : null, d.time, cs);
   plots[2].setData(d.avatar ? d.avatar.pe : null, d.time, cs);
   drawMarks();
-  pause();
+  if (!keepView) pause();
   setFrame(Math.min(frame, d.rows - 1), true);
 }
 
@@ -394,7 +396,7 @@ function start() {
   const live = params.get('live');
   if (live) {
     const stream = new LiveStream(live, {
-      onData: (parts) => { const keep = frame, follow = !data || frame >= data.rows - 1; Object.assign(loaded, parts); try { setData(buildDataset(loaded)); setFrame(follow ? data.rows - 1 : keep, true); } catch (e) { showErrors([e.message]); } },
+      onData: (parts) => { const keep = frame, follow = !data || frame >= data.rows - 1; Object.assign(loaded, parts); try { setData(buildDataset(loaded), true); setFrame(follow ? data.rows - 1 : keep, true); } catch (e) { showErrors([e.message]); } },
       onError: (msg) => showErrors([...errors.filter((e) => !e.startsWith('live')), msg]),
     });
     window.deixisLive = stream;
