@@ -68,7 +68,13 @@ struct InferenceSettings {
   Hand hand = Hand::right;  ///< the pointing hand (the shoulder the arm elevation is measured from)
   float user_scale = 1.0f;  ///< height / 1.70 m: sizes the shoulder offset and the touch reach
 
-  float ray_sigma_deg = 3.0f;        ///< spread of the EFRC cue
+  float ray_sigma_deg = 3.0f;        ///< spread of the EFRC cue with the hand still
+  float ray_sigma_per_speed = 6.0f;  ///< plus this many degrees per m/s of fingertip speed (a moving ray is a guess)
+  float heading_sigma_deg = 12.0f;   ///< spread of the reach-heading cue (the hand's path bends)
+  float heading_floor_m = 0.02f;     ///< the heading cue's spread near the end point
+  float reach_near_m = 0.3f;         ///< pointing: the fingertip ends this far from the eye at least
+  float reach_far_m = 0.9f;          ///< and at most (times user_scale)
+  float touch_depth_sigma_m = 0.06f; ///< touchable objects: the fingertip's distance short of them, still hand
   float head_sigma_deg = 6.0f;       ///< spread of the head-turn cue (plus head_share_spread of the angle)
   float head_share_yaw = 0.7f;       ///< the head turns this share of the target's azimuth
   float head_share_pitch = 0.6f;     ///< and of its elevation
@@ -81,8 +87,8 @@ struct InferenceSettings {
   float switch_probability = 0.55f;       ///< reaching: the leader needs this
   float switch_margin = 0.2f;             ///< over the current target's probability
   float dwell_s = 0.1f;                   ///< for this long
-  float hold_switch_probability = 0.9f;   ///< holding still: stronger evidence
-  float hold_dwell_s = 0.3f;              ///< for longer
+  float hold_switch_probability = 0.8f;   ///< holding still: stronger evidence
+  float hold_dwell_s = 0.15f;             ///< for longer
 
   float idle_elevation_deg = 25.0f;       ///< arm below this off straight down, and not rising: idle
   float still_speed_mps = 0.12f;          ///< fingertip slower than this: holding (or idle)
@@ -294,7 +300,17 @@ class TargetInference {
     // The EFRC means little while the arm hangs: its weight grows with elevation.
     const float ray_weight = std::clamp((elevation - 20.0f * deg) / (30.0f * deg), 0.0f, 1.0f);
     const float alpha = dt_frame > 0.0f && dt_frame <= 0.5f ? dt_frame / (s.evidence_time_constant_s + dt_frame) : 1.0f;
-    const float ray_sigma = s.ray_sigma_deg * deg, head_sigma = s.head_sigma_deg * deg;
+    // A ray swept by a moving hand says less: its spread grows with speed.
+    const float ray_sigma = (s.ray_sigma_deg + s.ray_sigma_per_speed * speed) * deg, head_sigma = s.head_sigma_deg * deg;
+    const float depth_sigma = s.touch_depth_sigma_m * (1.0f + 5.0f * speed);
+    const float tip_distance = (tip_ahead - eye).norm();
+    // The reach's heading: a minimum-jerk reach starts and ends along the
+    // line to its end point, so the velocity points at where the fingertip
+    // will stop (on the eye-object ray for a pointing, on the object for a touch).
+    const bool heading_valid = phase == MotionPhase::reaching && speed > s.still_speed_mps;
+    const Eigen::Vector3f heading = heading_valid ? Eigen::Vector3f(velocity_ / speed) : Eigen::Vector3f::Zero();
+    // Velocity noise (about 1 cm/s after smoothing) blurs a slow heading.
+    const float heading_sigma = s.heading_sigma_deg * deg + 0.01f / std::max(speed, 1e-3f);
     const Eigen::Matrix3f world_to_root = user_root_.rotation_world().transpose();
     float best_energy = 1e30f;
     int leader = -1;
@@ -312,6 +328,9 @@ class TargetInference {
       const float off_ray = std::acos(std::clamp(ray.dot(to_object) / distance, -1.0f, 1.0f));
       const float radius = std::atan(0.5f * c.mean_half_extent / distance);
       const float ray_term = std::max(0.0f, off_ray - radius) / ray_sigma;
+      // A touch ends with the fingertip on the object, not short of it.
+      const float depth_term =
+          c.touchable && !c.pointable ? std::max(0.0f, distance - c.mean_half_extent - tip_distance) / depth_sigma : 0.0f;
       // The head-turn cue, in the root frame: the head turns a share of the way.
       const Eigen::Vector3f o_root = world_to_root * (c.position_world - head_world.position);
       const float o_yaw = std::atan2(o_root.x(), o_root.z());
@@ -319,7 +338,29 @@ class TargetInference {
       const float yaw_term = (head_ahead.x() - s.head_share_yaw * o_yaw) / (head_sigma + s.head_share_spread * std::abs(o_yaw));
       const float pitch_term =
           (head_ahead.y() - s.head_share_pitch * o_pitch) / (head_sigma + s.head_share_spread * std::abs(o_pitch));
-      const float energy = ray_weight * ray_term * ray_term + yaw_term * yaw_term + pitch_term * pitch_term;
+      float heading_term = 0.0f;
+      if (heading_valid) {
+        Eigen::Vector3f end = c.position_world;
+        if (!(c.touchable && !c.pointable)) {
+          // The end of a pointing: on the eye-object ray, the arm's reach from the eye,
+          // taken nearest to the hand's line of travel.
+          const Eigen::Vector3f d = to_object / distance;
+          const Eigen::Vector3f w = eye - fingertip_world;
+          const float b = d.dot(heading), dd = d.dot(w), e2 = heading.dot(w);
+          const float den = 1.0f - b * b;
+          float along = den > 1e-6f ? (b * e2 - dd) / den : -dd;
+          along = std::clamp(along, s.reach_near_m * s.user_scale, std::min(s.reach_far_m * s.user_scale, distance));
+          end = eye + along * d;
+        }
+        // How far the end point lies off the hand's line of travel (or behind
+        // it), over a spread that widens with the way still to go.
+        const Eigen::Vector3f to_end = end - fingertip_world;
+        const float ahead = to_end.dot(heading);
+        const float off_line = (to_end - ahead * heading).norm() + std::max(0.0f, -ahead);
+        heading_term = off_line / (s.heading_floor_m + std::tan(heading_sigma) * to_end.norm());
+      }
+      const float energy = ray_weight * (ray_term * ray_term + depth_term * depth_term) + yaw_term * yaw_term +
+                           pitch_term * pitch_term + heading_term * heading_term;
       e = evidence_started_ ? e + alpha * (energy - e) : energy;
       if (e < best_energy) {
         best_energy = e;

@@ -1,0 +1,310 @@
+// The proof of issue 10 (scene/README.md, "Proof"): on generated sessions
+// (scene/eval/make_sessions.py) it runs TargetInference on every frame and
+// the Retargeter with the built-in model twice, once on the true targets and
+// once on the inferred ones, and measures at the completion states (the
+// first frame of each Hold): inferred object and action against the truth,
+// lead time and stability, false switches while idle or holding, and the
+// avatar's HE / VE / PE with either targets.
+//
+// usage: scene_eval MANIFEST.json [--check] [--eye=center|right|left]   (--check: exit 1 when a threshold fails)
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/retargeter.hpp"
+#include "io/file_io.hpp"
+#include "scene/room_json.hpp"
+#include "scene/target_inference.hpp"
+#include "weights/default_model.hpp"
+
+namespace {
+
+using deixis::scene::InferredTarget;
+using deixis::scene::Room;
+using deixis::scene::TargetInference;
+using Eigen::Vector3f;
+
+struct Frame {
+  double time = 0.0;
+  deixis::TrackingSample_world user;
+  Vector3f user_target = Vector3f::Zero(), avatar_target = Vector3f::Zero();
+  std::string state, true_object, true_action;
+};
+
+bool read_session(const std::string& path, std::vector<Frame>& out, std::string& error) {
+  std::string text;
+  const deixis::Status s = deixis::read_file(path, text, std::size_t(256) << 20);
+  if (!s) {
+    error = s.message();
+    return false;
+  }
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) names.push_back(c);
+  }
+  const auto col = [&](const char* n) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == n) return static_cast<int>(i);
+    return -1;
+  };
+  const char* required[] = {"time", "head_px", "head_qw", "hand_px", "hand_qw", "tip_px", "user_target_x",
+                            "avatar_target_x", "state", "true_object", "true_action"};
+  for (const char* r : required)
+    if (col(r) < 0) {
+      error = path + ": no column '" + r + "'";
+      return false;
+    }
+  const int t = col("time"), h = col("head_px"), w = col("hand_px"), tip = col("tip_px"), ut = col("user_target_x"),
+            at = col("avatar_target_x"), st = col("state"), to = col("true_object"), ta = col("true_action");
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = line.find(',', start);
+      f.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    if (f.size() != names.size()) {
+      error = path + ":" + std::to_string(line_no) + ": " + std::to_string(f.size()) + " fields, header has " +
+              std::to_string(names.size());
+      return false;
+    }
+    const auto num = [&](int c) { return std::strtof(f[static_cast<std::size_t>(c)].c_str(), nullptr); };
+    Frame fr;
+    fr.time = std::strtod(f[static_cast<std::size_t>(t)].c_str(), nullptr);
+    fr.user.head_position = Vector3f(num(h), num(h + 1), num(h + 2));
+    fr.user.head_rotation = Eigen::Quaternionf(num(h + 6), num(h + 3), num(h + 4), num(h + 5)).normalized();
+    fr.user.hand_position = Vector3f(num(w), num(w + 1), num(w + 2));
+    fr.user.hand_rotation = Eigen::Quaternionf(num(w + 6), num(w + 3), num(w + 4), num(w + 5)).normalized();
+    fr.user.fingertip_position = Vector3f(num(tip), num(tip + 1), num(tip + 2));
+    fr.user_target = Vector3f(num(ut), num(ut + 1), num(ut + 2));
+    fr.avatar_target = Vector3f(num(at), num(at + 1), num(at + 2));
+    fr.state = f[static_cast<std::size_t>(st)];
+    fr.true_object = f[static_cast<std::size_t>(to)];
+    fr.true_action = f[static_cast<std::size_t>(ta)];
+    out.push_back(std::move(fr));
+  }
+  return true;
+}
+
+double angle_deg(Vector3f a, Vector3f b) {
+  if (a.norm() < 1e-9f || b.norm() < 1e-9f) return 0.0;
+  return std::acos(std::clamp(double(a.normalized().dot(b.normalized())), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+struct ErrorSums {
+  double he = 0, ve = 0, pe = 0;
+  int pointing = 0, touching = 0;
+  // In the avatar's root frame, like weights/training/metrics.py.
+  void add(const deixis::AvatarEffectors& e, const deixis::RootFrame& root, const Vector3f& target_world, bool touching_truth) {
+    const Vector3f head = root.point_to_root(e.head_position_world);
+    const Vector3f tip = root.point_to_root(e.fingertip_position_world);
+    const Vector3f target_root = root.point_to_root(target_world);
+    if (touching_truth) {
+      pe += 100.0 * (tip - target_root).norm();
+      ++touching;
+    } else {
+      const Vector3f ray = tip - head;
+      const Vector3f want = target_root - head;
+      he += angle_deg(Vector3f(ray.x(), 0, ray.z()), Vector3f(want.x(), 0, want.z()));
+      ve += angle_deg(Vector3f(0, ray.y(), ray.z()), Vector3f(0, want.y(), want.z()));
+      ++pointing;
+    }
+  }
+  double HE() const { return pointing ? he / pointing : 0; }
+  double VE() const { return pointing ? ve / pointing : 0; }
+  double PE() const { return touching ? pe / touching : 0; }
+};
+
+struct Totals {
+  int completions = 0, object_right = 0, action_right = 0;
+  int motions = 0, stable_03 = 0;
+  std::vector<double> leads;
+  int already_held = 0;
+  int false_switches = 0, switches = 0;
+  double idle_hold_seconds = 0, seconds = 0;
+  ErrorSums with_truth, with_inferred;
+  std::vector<std::string> misses;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: scene_eval MANIFEST.json [--check]\n");
+    return 2;
+  }
+  bool check = false;
+  // The generated takes complete a pointing on the ray from the eyes'
+  // midpoint (weights/training/generator.py), so their people are measured
+  // with Eye::center; --eye right shows what a wrong eye setting costs.
+  deixis::scene::Eye eye = deixis::scene::Eye::center;
+  for (int a = 2; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--check") check = true;
+    else if (arg == "--eye=right") eye = deixis::scene::Eye::right;
+    else if (arg == "--eye=left") eye = deixis::scene::Eye::left;
+    else if (arg == "--eye=center") eye = deixis::scene::Eye::center;
+    else {
+      std::fprintf(stderr, "unknown option %s\n", arg.c_str());
+      return 2;
+    }
+  }
+  std::string manifest_text;
+  if (const deixis::Status s = deixis::read_file(argv[1], manifest_text); !s) {
+    std::fprintf(stderr, "%s\n", s.message().c_str());
+    return 2;
+  }
+  const nlohmann::json manifest = nlohmann::json::parse(manifest_text, nullptr, false);
+  if (!manifest.is_array()) {
+    std::fprintf(stderr, "%s: not a JSON array\n", argv[1]);
+    return 2;
+  }
+  const auto model = deixis::weights::load_default_model();
+  if (!model) {
+    std::fprintf(stderr, "%s\n", model.error.c_str());
+    return 2;
+  }
+  Totals T;
+  // SCENE_EVAL_TRACE=session-003:35:37 prints every frame of that stretch.
+  const char* trace = std::getenv("SCENE_EVAL_TRACE");
+  std::string trace_session;
+  double trace_t0 = 0, trace_t1 = 0;
+  if (trace) {
+    std::string t = trace;
+    const auto a = t.find(':'), b = t.rfind(':');
+    trace_session = t.substr(0, a);
+    trace_t0 = std::atof(t.substr(a + 1, b - a - 1).c_str());
+    trace_t1 = std::atof(t.substr(b + 1).c_str());
+  }
+  int n_objects_min = 1000, n_objects_max = 0, close_pairs = 0;
+  for (const auto& entry : manifest) {
+    const std::string session = entry.at("session").get<std::string>();
+    const auto user_room = deixis::scene::load_room(entry.at("user_room").get<std::string>());
+    const auto avatar_room = deixis::scene::load_room(entry.at("avatar_room").get<std::string>());
+    if (!user_room || !avatar_room) {
+      std::fprintf(stderr, "%s\n", (!user_room ? user_room.status : avatar_room.status).message().c_str());
+      return 2;
+    }
+    std::vector<Frame> frames;
+    std::string error;
+    if (!read_session(session, frames, error)) {
+      std::fprintf(stderr, "%s\n", error.c_str());
+      return 2;
+    }
+    const int n_obj = static_cast<int>(user_room.value.objects.size());
+    n_objects_min = std::min(n_objects_min, n_obj);
+    n_objects_max = std::max(n_objects_max, n_obj);
+    {
+      const Vector3f eye = user_room.value.placement_world.origin_world;
+      for (int i = 0; i < n_obj; ++i)
+        for (int j = i + 1; j < n_obj; ++j)
+          if (angle_deg(user_room.value.objects[i].position_world - eye, user_room.value.objects[j].position_world - eye) <= 10.0)
+            ++close_pairs;
+    }
+    const float scale = deixis::scale_from_height(entry.at("height_m").get<float>());
+    deixis::scene::InferenceSettings settings;
+    settings.user_scale = scale;
+    settings.dominant_eye = eye;
+    TargetInference inference;
+    if (const deixis::Status s = inference.configure(settings, user_room.value, avatar_room.value); !s) {
+      std::fprintf(stderr, "%s\n", s.message().c_str());
+      return 2;
+    }
+    deixis::RetargeterConfig config;
+    config.user_root_world = user_room.value.placement_world;
+    config.avatar_root_world = avatar_room.value.placement_world;
+    config.user_scale = config.avatar_scale = scale;
+    deixis::Retargeter truth(model.model, config), inferred(model.model, config);
+    std::vector<std::string> held(frames.size());
+    std::vector<std::string> action(frames.size());
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const Frame& f = frames[k];
+      deixis::Pose head;
+      head.position = f.user.head_position;
+      head.rotation = f.user.head_rotation;
+      const InferredTarget& r = inference.update(f.time, head, f.user.fingertip_position);
+      held[k] = r.user_object_id;
+      if (trace && session.find(trace_session) != std::string::npos && f.time >= trace_t0 && f.time <= trace_t1) {
+        std::printf("%7.3f %-10s %-9s true %-10s held %-10s conf %.2f |", f.time, f.state.c_str(),
+                    deixis::scene::phase_name(r.phase), f.true_object.c_str(), r.user_object_id, r.confidence);
+        for (int i = 0; i < n_obj; ++i) std::printf(" %s=%.2f", user_room.value.objects[i].id.c_str(), inference.probability(i));
+        std::printf("\n");
+      }
+      action[k] = r.has_target ? (r.action == deixis::DeicticAction::touching ? "touching" : "pointing") : "";
+      if (r.switched) {
+        ++T.switches;
+        const bool idle_or_hold = f.state == "Idle" || f.state == "Hold";
+        if (idle_or_hold && (f.state == "Idle" || held[k] != f.true_object)) ++T.false_switches;
+      }
+      if (f.state == "Idle" || f.state == "Hold") T.idle_hold_seconds += 1.0 / 30.0;
+      T.seconds += 1.0 / 30.0;
+      truth.step(f.user, f.user_target, f.avatar_target);
+      inferred.step(f.user, r.user_target_world, r.avatar_target_world);
+      const bool completion = f.state == "Hold" && k > 0 && frames[k - 1].state != "Hold";
+      if (!completion) continue;
+      ++T.completions;
+      const bool right = held[k] == f.true_object;
+      T.object_right += right;
+      T.action_right += action[k] == f.true_action;
+      if (!right && T.misses.size() < 12)
+        T.misses.push_back(session + " t=" + std::to_string(f.time) + " true " + f.true_object + " inferred '" +
+                           held[k] + "'");
+      T.with_truth.add(truth.effectors(), config.avatar_root_world, f.avatar_target, f.true_action == "touching");
+      T.with_inferred.add(inferred.effectors(), config.avatar_root_world, f.avatar_target, f.true_action == "touching");
+      // The motion: from its Gaze (or Transition) to this completion.
+      std::size_t start = k;
+      while (start > 0 && frames[start - 1].state != "Gaze" && frames[start - 1].state != "Transition") --start;
+      if (start > 0) --start;
+      while (start > 0 && frames[start - 1].state == frames[start].state) --start;
+      ++T.motions;
+      if (!right) continue;
+      std::size_t first = k;
+      while (first > 0 && held[first - 1] == f.true_object) --first;
+      const double lead = frames[first].time - frames[start].time;
+      if (first <= start) ++T.already_held;
+      T.leads.push_back(std::max(0.0, lead));
+      if (f.time - frames[first].time >= 0.3 - 1e-6) ++T.stable_03;
+    }
+  }
+  std::sort(T.leads.begin(), T.leads.end());
+  const double median_lead = T.leads.empty() ? NAN : T.leads[T.leads.size() / 2];
+  const double p_object = 100.0 * T.object_right / std::max(1, T.completions);
+  const double p_action = 100.0 * T.action_right / std::max(1, T.completions);
+  const double p_stable = 100.0 * T.stable_03 / std::max(1, T.motions);
+  const double false_per_min = T.false_switches / std::max(1e-9, T.idle_hold_seconds / 60.0);
+  const double dHE = T.with_inferred.HE() - T.with_truth.HE();
+  const double dVE = T.with_inferred.VE() - T.with_truth.VE();
+  const double dPE = T.with_inferred.PE() - T.with_truth.PE();
+  std::printf("sessions %zu, %d to %d objects per room, %d pairs within 10 deg, %.1f min (%.1f idle or holding)\n",
+              manifest.size(), n_objects_min, n_objects_max, close_pairs, T.seconds / 60.0, T.idle_hold_seconds / 60.0);
+  std::printf("completion states %d: object right %.2f %%, action right %.2f %%\n", T.completions, p_object, p_action);
+  std::printf("motions %d: median lead (Gaze start to holding the true target) %.3f s (%d already held); stable >= 0.3 s before completion %.1f %%\n",
+              T.motions, median_lead, T.already_held, p_stable);
+  std::printf("switches %d; false switches while idle or holding %d = %.2f per minute\n", T.switches, T.false_switches,
+              false_per_min);
+  std::printf("avatar, true targets:     HE %.3f deg, VE %.3f deg, PE %.3f cm (%d pointing, %d touching)\n",
+              T.with_truth.HE(), T.with_truth.VE(), T.with_truth.PE(), T.with_truth.pointing, T.with_truth.touching);
+  std::printf("avatar, inferred targets: HE %.3f deg, VE %.3f deg, PE %.3f cm; difference %+.3f deg, %+.3f deg, %+.3f cm\n",
+              T.with_inferred.HE(), T.with_inferred.VE(), T.with_inferred.PE(), dHE, dVE, dPE);
+  for (const auto& m : T.misses) std::printf("  miss: %s\n", m.c_str());
+  bool ok = p_object >= 98.0 && p_action >= 99.0 && p_stable >= 90.0 && false_per_min <= 1.0 && std::abs(dHE) <= 0.5 &&
+            std::abs(dVE) <= 0.5 && std::abs(dPE) <= 0.5 && T.completions > 0;
+  std::printf("%s\n", ok ? "all thresholds met" : "THRESHOLDS NOT MET");
+  return check && !ok ? 1 : 0;
+}
