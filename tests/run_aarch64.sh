@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The aarch64 (64-bit ARM Linux) pass of the test suite (issue 17):
+#   1. installs Debian's cross compiler, QEMU's user emulation and the :arm64
+#      libraries the devices and the service link (as root, or through sudo);
+#   2. cross-builds the project into build-aarch64 (Release, no sanitizer, no
+#      benchmarks, no fuzzers) with cmake/toolchain-aarch64-linux-gnu.cmake;
+#   3. runs, each program through qemu-aarch64, the parity tests against
+#      ../shared/official, the features, engine, weights, IK, pipeline and
+#      C API tests, and the session parity tests: whole sessions retargeted
+#      here and by the host's own build of `deixis` (build/cli/deixis, built
+#      if missing) agree (tests/aarch64/).
+# The x86-64 passes are tests/run_all.sh, which calls this script last.
+# Set DEIXIS_WERROR=ON to make warnings errors (CI does); DEIXIS_JOBS as there.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+werror="${DEIXIS_WERROR:-OFF}"
+jobs="${DEIXIS_JOBS:-2}"
+host_build="${DEIXIS_HOST_BUILD:-build}"
+build="${DEIXIS_AARCH64_BUILD:-build-aarch64}"
+started=$SECONDS
+
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+  echo "== adding the arm64 architecture to dpkg (for the :arm64 libraries)"
+  $sudo dpkg --add-architecture arm64
+  need_update=1
+fi
+packages=(cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev catch2 python3 python3-torch python3-numpy
+          g++-aarch64-linux-gnu qemu-user
+          libhidapi-dev:arm64 libusb-1.0-0-dev:arm64 zlib1g-dev:arm64 libsodium-dev:arm64 libenet-dev:arm64
+          libhidapi-dev libusb-1.0-0-dev zlib1g-dev libsodium-dev libenet-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "== installing: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"
+elif [ -n "${need_update:-}" ]; then
+  $sudo apt-get update -qq
+fi
+
+# The reference of the session parity tests: the host's own deixis.
+if [ ! -f "$host_build/CMakeCache.txt" ]; then
+  echo "== host build of deixis (the reference of the aarch64 session tests)"
+  cmake -S . -B "$host_build" -DCMAKE_BUILD_TYPE=Release -DDEIXIS_WERROR="$werror" > /dev/null
+fi
+cmake --build "$host_build" -j"$jobs" --target deixis > /dev/null
+
+echo "== aarch64 cross build (g++-aarch64-linux-gnu, Release)"
+cmake -S . -B "$build" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchain-aarch64-linux-gnu.cmake" \
+  -DCMAKE_BUILD_TYPE=Release -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_BUILD_BENCH=OFF \
+  -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_WERROR="$werror" -DDEIXIS_HOST_CLI="$PWD/$host_build/cli/deixis" > /dev/null
+cmake --build "$build" -j"$jobs"
+# The programs a headset runs, where this tree has them, are aarch64 code.
+for program in cli/deixis service/deixisd; do
+  if [ -f "$build/$program" ]; then
+    aarch64-linux-gnu-readelf -h "$build/$program" | grep -q 'Machine:.*AArch64' \
+      || { echo "$build/$program is not an aarch64 program"; exit 1; }
+    echo "   $program: aarch64, $(stat -c %s "$build/$program") bytes"
+  fi
+done
+
+echo "== aarch64 tests under qemu-aarch64"
+# The tests that run the code a headset runs. Not here: the Python training
+# and export tests (host Python, nothing of the cross build), and the tests
+# that start the deixis program through a shell (cli_; the kernel cannot
+# start an aarch64 program without binfmt_misc): the session parity tests
+# run it through the emulator instead.
+ctest --test-dir "$build" -j"$jobs" --output-on-failure \
+  -R '^(weights_|features_|engine_|ik_|pipeline_|capi_|aarch64_)' -E '^weights_export_test$'
+echo "== aarch64 pass: $((SECONDS - started)) s"
