@@ -14,7 +14,7 @@ const NetworkKernels& network_kernels_avx512() noexcept;
 namespace {
 
 // __builtin_cpu_supports checks the OS's register support (XCR0) too.
-bool cpu_has_avx512() noexcept {
+[[maybe_unused]] bool cpu_has_avx512() noexcept {
 #if defined(DEIXIS_KERNELS_X86)
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
@@ -25,7 +25,7 @@ bool cpu_has_avx512() noexcept {
 #endif
 }
 
-bool cpu_has_avx2() noexcept {
+[[maybe_unused]] bool cpu_has_avx2() noexcept {
 #if defined(DEIXIS_KERNELS_X86)
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
