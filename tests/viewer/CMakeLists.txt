@@ -10,7 +10,7 @@ set(viewer_test_args
   --node-modules "${DEIXIS_VIEWER_NODE_MODULES}" --chromium "${DEIXIS_CHROMIUM}"
   --deixis $<TARGET_FILE:deixis> --make-report $<TARGET_FILE:make_report>
   --source-dir "${PROJECT_SOURCE_DIR}" --viewer-js "${PROJECT_BINARY_DIR}/viewer/generated/viewer.js")
-if(DEIXIS_NODE AND DEIXIS_VIEWER_NODE_MODULES)
+if(DEIXIS_VIEWER_BUNDLE AND DEIXIS_NODE AND DEIXIS_VIEWER_NODE_MODULES)
   add_test(NAME viewer_browser_test
            COMMAND ${DEIXIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.mjs ${viewer_test_args}
                    --out-dir ${CMAKE_CURRENT_BINARY_DIR}/artefacts)
@@ -23,7 +23,7 @@ if(DEIXIS_NODE AND DEIXIS_VIEWER_NODE_MODULES)
   set_tests_properties(viewer_browser_test viewer_performance_test PROPERTIES SKIP_RETURN_CODE 77)
 else()
   foreach(t viewer_browser_test viewer_performance_test)
-    add_test(NAME ${t} COMMAND sh -c "echo 'skipped: node or npm was not found when this build was configured'; exit 77")
+    add_test(NAME ${t} COMMAND sh -c "echo 'skipped: this build has no viewer bundle (node or npm not found, or DEIXIS_VIEWER_BUNDLE=OFF)'; exit 77")
     set_tests_properties(${t} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
   set_tests_properties(viewer_performance_test PROPERTIES LABELS performance)

@@ -83,8 +83,9 @@ try {
       for (const [k, unit, scale] of [['he', '°', 1], ['ve', '°', 1], ['pe', ' cm', 100]]) {
         const [text, value] = read[`ro-${who}-${k}`];
         const want = e[who][k];
+        const shown = ((x) => (x === '-0.00' ? '0.00' : x))((want * scale).toFixed(2));
         T.near(Number(value), want, 1e-9, `frame ${i}: ${who} ${k} = ${want.toFixed(4)}`);
-        T.ok(text === `${(want * scale).toFixed(2)}${unit}`, `frame ${i}: ${who} ${k} shown as ${(want * scale).toFixed(2)}${unit}`, text);
+        T.ok(text === `${shown}${unit}`, `frame ${i}: ${who} ${k} shown as ${shown}${unit}`, text);
       }
     }
     if (i === cs0) {

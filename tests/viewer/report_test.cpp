@@ -54,7 +54,7 @@ TEST_CASE("the report inlines every file unchanged and nothing closes its script
   if (!deixis::html_report_available()) {
     const auto r = deixis::html_report(demo_inputs());
     REQUIRE_FALSE(r);
-    CHECK(r.status.message().find("node and npm were not found") != std::string::npos);
+    CHECK(r.status.message().find("this build has no web viewer") != std::string::npos);
     return;
   }
   const deixis::ReportInputs in = demo_inputs();

@@ -89,6 +89,8 @@ let stage, plots = [], data = null, frame = 0;
 const loaded = { session: null, output: null, bvh: null, userRoom: null, avatarRoom: null, names: {}, avatarYawDeg: undefined, userYawDeg: undefined };
 const play = { on: false, speed: 1, t0: 0, f0: 0 };
 let errors = [];
+// The 3D view's resolution while playing (device pixels; full resolution when paused).
+const PLAYBACK_PIXELS = 200000;
 
 function showErrors(list) {
   errors = list;
@@ -195,9 +197,11 @@ function drawMarks() {
   }
 }
 
+// Two decimals, and no '-0.00'.
+const fixed2 = (v) => { const s = v.toFixed(2); return s === '-0.00' ? '0.00' : s; };
 const fmt = {
-  deg: (v) => `${v.toFixed(2)}°`,
-  cm: (m) => `${(m * 100).toFixed(2)} cm`,
+  deg: (v) => `${fixed2(v)}°`,
+  cm: (m) => `${fixed2(m * 100)} cm`,
 };
 function setReadout(id, value, text) {
   const e = document.getElementById(id);
@@ -267,10 +271,12 @@ function startPlay() {
   if (!data) return;
   if (frame >= data.rows - 1) setFrame(0);
   play.on = true; play.t0 = performance.now(); play.f0 = frame;
+  stage.setPixelBudget(PLAYBACK_PIXELS);
   ui.play.textContent = '❚❚ pause'; ui.play.setAttribute('aria-label', 'Pause');
 }
 function pause() {
   play.on = false;
+  if (stage) stage.setPixelBudget(null);
   ui.play.textContent = '▶ play'; ui.play.setAttribute('aria-label', 'Play');
 }
 function setSpeed(s) {

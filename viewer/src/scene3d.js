@@ -139,8 +139,7 @@ export class RoomScene {
 export class Stage {
   constructor(container) {
     this.container = container;
-    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    this.renderer = new WebGLRenderer({ antialias: false, powerPreference: "high-performance" });
     this.renderer.setScissorTest(true);
     this.renderer.domElement.className = 'stage-canvas';
     container.appendChild(this.renderer.domElement);
@@ -165,10 +164,23 @@ export class Stage {
     this.resize();
   }
 
+  /// While playing, at most `pixels` device pixels are rendered (the canvas is
+  /// scaled up to its place): software WebGL keeps 60 fps that way. null: full resolution.
+  setPixelBudget(pixels) {
+    if (pixels === this.pixelBudget) return;
+    this.pixelBudget = pixels;
+    this.resize();
+  }
+
   resize() {
     const r = this.container.getBoundingClientRect();
     this.width = Math.max(1, Math.floor(r.width));
     this.height = Math.max(1, Math.floor(r.height));
+    let ratio = window.devicePixelRatio || 1;
+    if (this.pixelBudget && this.width * this.height * ratio * ratio > this.pixelBudget) {
+      ratio = Math.sqrt(this.pixelBudget / (this.width * this.height));
+    }
+    this.renderer.setPixelRatio(ratio);
     this.renderer.setSize(this.width, this.height, false);
     this.renderer.domElement.style.width = `${this.width}px`;
     this.renderer.domElement.style.height = `${this.height}px`;
