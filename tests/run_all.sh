@@ -13,11 +13,13 @@ jobs="${DEIXIS_JOBS:-2}"
 
 packages=(cmake make g++ clang libclang-rt-dev pkg-config libeigen3-dev nlohmann-json3-dev catch2
           libbenchmark-dev libhidapi-dev libusb-1.0-0-dev zlib1g-dev python3 python3-torch python3-numpy
-          python3-scipy nodejs npm chromium)
+          python3-scipy nodejs chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Debian's npm, unless a nodejs that carries its own npm (NodeSource's conflicts with the package) is there.
+command -v npm > /dev/null || missing+=(npm)
 if ((${#missing[@]})); then
   echo "== installing: ${missing[*]}"
   sudo=""
