@@ -49,6 +49,7 @@ if(NOT DEIXIS_PYTHON)
 endif()
 
 # Data flow: devices -> features -> engine -> ik -> output.
+add_subdirectory(io)
 add_subdirectory(features)
 add_subdirectory(engine)
 add_subdirectory(ik)
@@ -56,7 +57,16 @@ add_subdirectory(weights)
 if(DEIXIS_BUILD_DEVICES)
   add_subdirectory(devices)
 endif()
+# Later layers, each in its own folder, join when present.
+foreach(layer scene pipeline capi service)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
 add_subdirectory(cli)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/CMakeLists.txt)
+  add_subdirectory(viewer)
+endif()
 
 if(DEIXIS_BUILD_TESTS)
   enable_testing()
@@ -68,7 +78,7 @@ endif()
 
 # Installation: header-only targets plus a package config for find_package(deixis).
 include(CMakePackageConfigHelpers)
-install(TARGETS deixis_features deixis_engine deixis_ik deixis_weights
+install(TARGETS deixis_io deixis_features deixis_engine deixis_ik deixis_weights
         EXPORT deixisTargets)
 install(EXPORT deixisTargets NAMESPACE deixis:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deixis)
 configure_package_config_file(cmake/deixisConfig.cmake.in

@@ -38,12 +38,12 @@ std::vector<Effectors> pointing_sweep() {
     const float r = deg_to_rad(-60.0f + 0.2f * static_cast<float>(k));
     const Eigen::Vector3f dir = Eigen::Vector3f(std::sin(r), -0.2f, std::cos(r)).normalized();
     Effectors e;
-    e.tip_position_root = shoulder + 0.45f * dir;
+    e.fingertip_position_root = shoulder + 0.45f * dir;
     Eigen::Quaternionf hand;
     rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(), hand);
     e.hand_rotation_root =
         (Eigen::Quaternionf::FromTwoVectors(hand * Eigen::Vector3f::UnitX(), dir) * hand).normalized();
-    e.hand_position_root = e.tip_position_root - e.hand_rotation_root * Eigen::Vector3f(0.17f, -0.02f, 0.01f);
+    e.hand_position_root = e.fingertip_position_root - e.hand_rotation_root * Eigen::Vector3f(0.17f, -0.02f, 0.01f);
     rotation_from_6d(Eigen::Vector3f(dir.x() * 0.5f, -0.1f, 1.0f), Eigen::Vector3f::UnitY(), e.head_rotation_root);
     e.head_position_root = Eigen::Vector3f(0.0f, -0.01f, 0.01f);
     out.push_back(e);
@@ -66,7 +66,7 @@ std::vector<Effectors> session_targets() {
   for (const auto& f : frames) {
     retargeter.step(f.user, f.user_target_world, f.avatar_target_world);
     Effectors e;
-    if (!effectors_from_network_output(retargeter.effectors().y.data(), e)) {
+    if (decode_end_effectors(retargeter.effectors().y.data(), e) != deixis::DecodeStatus::ok) {
       std::fprintf(stderr, "bench_ik: degenerate network output\n");
       std::exit(2);
     }

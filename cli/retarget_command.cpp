@@ -17,7 +17,7 @@
 #include "../ik/solver.hpp"
 #include "../features/scale.hpp"
 #include "../weights/default_model.hpp"
-#include "../weights/file_io.hpp"
+#include "../io/file_io.hpp"
 #include "../weights/load.hpp"
 #include "session_csv.hpp"
 
@@ -185,15 +185,14 @@ int run_retarget(int argc, char** argv) {
   auto skeleton = std::make_unique<deixis::ik::Skeleton>();
   if (skeleton_path.empty()) {
     *skeleton = deixis::ik::default_skeleton(
-        avatar_height, hand == deixis::Hand::left ? deixis::ik::Side::left : deixis::ik::Side::right);
+        avatar_height, hand == deixis::Hand::left ? deixis::Hand::left : deixis::Hand::right);
   } else if (!deixis::ik::load_skeleton_json(skeleton_path, *skeleton, error)) {
     return fail(error);
   }
   auto pose = std::make_unique<deixis::ik::SkeletonPose>();
   deixis::ik::IkJob job;
   job.skeleton = skeleton.get();
-  job.root.position_world = config.avatar_root_world.origin_world;
-  job.root.rotation_world = Eigen::Quaternionf(config.avatar_root_world.rotation_world());
+  job.root = config.avatar_root_world;
   job.settings.algorithm = ik_algorithm;
   job.warm_start = pose.get();
   job.output = pose.get();
@@ -209,7 +208,8 @@ int run_retarget(int argc, char** argv) {
     retargeter->step(f.user, f.user_target_world, f.avatar_target_world);
     const deixis::AvatarEffectors& e = retargeter->effectors();
     why = nullptr;
-    if (!deixis::ik::effectors_from_network_output(e.y.data(), job.effectors) || !job.Validate(&why) || !job.Run())
+    job.effectors = e.root;
+    if (!job.Validate(&why) || !job.Run())
       return fail(session_path + ": frame " + std::to_string(f.frame) + ": IK could not pose the avatar (" +
                   (why ? why : "degenerate network output") + ")");
     if (!bvh_path.empty()) bvh_frames.push_back(*pose);
@@ -245,9 +245,9 @@ int run_retarget(int argc, char** argv) {
     }
     return 0;
   }
-  if (!deixis::write_file_atomically(out_path, out.data(), out.size(), error)) {
+  if (const deixis::Status written = deixis::write_file_atomically(out_path, out); !written) {
     drop_bvh();
-    return fail(error);
+    return fail(written.message());
   }
   std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s (weights: %s)\n", frames.size(), out_path.c_str(),
                bvh_path.empty() ? "" : ", ", bvh_path.c_str(),

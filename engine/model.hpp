@@ -5,6 +5,7 @@
 // read-only by any number of Retargeters and threads.
 #include <Eigen/Core>
 
+#include "../features/handedness.hpp"
 #include "../features/input_row.hpp"
 #include "angle_net.hpp"
 #include "architecture.hpp"
@@ -13,8 +14,6 @@
 #include "gru.hpp"
 
 namespace deixis {
-
-enum class Hand { right, left };
 
 /// All tensors of the network. Loaded by weights/ (which checks every name,
 /// shape and value); `prepare()` must run after the tensors are set, to

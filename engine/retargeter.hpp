@@ -18,6 +18,7 @@
 #include "../features/root_frame.hpp"
 #include "../features/scale.hpp"
 #include "model.hpp"
+#include "end_effectors.hpp"
 #include "network_output.hpp"
 #include "target_transition.hpp"
 
@@ -68,22 +69,19 @@ struct TrackingSample_world {
   Eigen::Vector3f fingertip_position = Eigen::Vector3f::Zero();
 };
 
-/// The avatar at one frame. `_world` members are in the avatar's room,
-/// `_root` ones in its root frame; rotations orthonormalised; `y` is the
-/// network output in the avatar's root frame (pointing: after the scale;
-/// mirrored back for a mirrored hand). Owned by the Retargeter, valid until
-/// the next step().
+/// The avatar at one frame. `_world` members are in the avatar's room;
+/// `root` is the decoded network output in its root frame (the one type the
+/// IK takes); `y` is the raw network output in the avatar's root frame
+/// (pointing: after the scale; mirrored back for a mirrored hand). Owned by
+/// the Retargeter, valid until the next step().
 struct AvatarEffectors {
   Eigen::Vector3f head_position_world = Eigen::Vector3f::Zero();
   Eigen::Vector3f hand_position_world = Eigen::Vector3f::Zero();
   Eigen::Vector3f fingertip_position_world = Eigen::Vector3f::Zero();
   Eigen::Quaternionf head_rotation_world = Eigen::Quaternionf::Identity();
   Eigen::Quaternionf hand_rotation_world = Eigen::Quaternionf::Identity();
-  Eigen::Vector3f head_position_root = Eigen::Vector3f::Zero();
-  Eigen::Vector3f hand_position_root = Eigen::Vector3f::Zero();
-  Eigen::Vector3f fingertip_position_root = Eigen::Vector3f::Zero();
-  Eigen::Matrix3f head_rotation_root = Eigen::Matrix3f::Identity();
-  Eigen::Matrix3f hand_rotation_root = Eigen::Matrix3f::Identity();
+  EndEffectors_root root;
+  DecodeStatus decode = DecodeStatus::ok;  ///< degenerate_rotation: a fallback frame stands in
   NetworkOutput y = NetworkOutput::Zero();
   DeicticAction action = DeicticAction::pointing;
   Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();  ///< as used, after any transition
@@ -191,16 +189,16 @@ class Retargeter {
     effectors_.action = action;
     effectors_.user_target_world = transition_.user();
     effectors_.avatar_target_world = transition_.avatar();
-    effectors_.head_position_root = head_position_root(y);
-    effectors_.hand_position_root = hand_position_root(y);
-    effectors_.fingertip_position_root = fingertip_root(y);
-    effectors_.head_rotation_root = head_rotation_root(y);
-    effectors_.hand_rotation_root = hand_rotation_root(y);
-    effectors_.head_position_world = ar.point_to_world(effectors_.head_position_root);
-    effectors_.hand_position_world = ar.point_to_world(effectors_.hand_position_root);
-    effectors_.fingertip_position_world = ar.point_to_world(effectors_.fingertip_position_root);
-    effectors_.head_rotation_world = Eigen::Quaternionf(ar.rotation_to_world(effectors_.head_rotation_root));
-    effectors_.hand_rotation_world = Eigen::Quaternionf(ar.rotation_to_world(effectors_.hand_rotation_root));
+    // The outputs are finite here (finite inputs, finite weights), so the
+    // decoder always fills `root`; a degenerate 6D pair gets its fallback frame.
+    effectors_.decode = decode_end_effectors(y.data(), effectors_.root);
+    const EndEffectors_root& r = effectors_.root;
+    const Eigen::Quaternionf avatar_yaw(ar.rotation_world());
+    effectors_.head_position_world = ar.point_to_world(r.head_position_root);
+    effectors_.hand_position_world = ar.point_to_world(r.hand_position_root);
+    effectors_.fingertip_position_world = ar.point_to_world(r.fingertip_position_root);
+    effectors_.head_rotation_world = (avatar_yaw * r.head_rotation_root).normalized();
+    effectors_.hand_rotation_world = (avatar_yaw * r.hand_rotation_root).normalized();
     return StepStatus::ok;
   }
 

@@ -5,14 +5,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace deixis {
+#include "pose.hpp"
 
-/// A rigid pose in some convention. Quaternions are unit, stored x y z w by
-/// Eigen; the rotation maps the body's local axes into the world's.
-struct Pose {
-  Eigen::Vector3f position = Eigen::Vector3f::Zero();
-  Eigen::Quaternionf rotation = Eigen::Quaternionf::Identity();
-};
+namespace deixis {
 
 /// Unity: identical to the model's convention.
 inline Pose from_unity(const Pose& p) noexcept { return p; }

@@ -27,6 +27,12 @@ struct RootFrame {
     return r;
   }
 
+  /// The same turn as a unit quaternion.
+  Eigen::Quaternionf orientation_world() const noexcept {
+    return Eigen::Quaternionf(std::cos(0.5f * yaw), 0.0f, std::sin(0.5f * yaw), 0.0f);
+  }
+  bool all_finite() const noexcept { return origin_world.allFinite() && std::isfinite(yaw); }
+
   Eigen::Vector3f point_to_root(const Eigen::Vector3f& p_world) const noexcept {
     return rotation_world().transpose() * (p_world - origin_world);
   }

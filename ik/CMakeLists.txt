@@ -2,4 +2,4 @@
 # Eigen and deixis::features (the 6D rotation decoding of the network's outputs).
 # skeleton_json.hpp additionally needs nlohmann_json::nlohmann_json, linked by
 # whoever includes it.
-deixis_header_module(ik DEPS Eigen3::Eigen deixis::features)
+deixis_header_module(ik DEPS Eigen3::Eigen deixis::features deixis::engine deixis::io)

@@ -9,10 +9,10 @@
 #include <cctype>
 #include <cmath>
 #include <charconv>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "../io/file_io.hpp"
 
 namespace deixis::ik {
 
@@ -175,14 +175,12 @@ inline bool parse_bvh(const std::string& text, const std::string& source, BvhFil
 }
 
 inline bool read_bvh(const std::string& path, BvhFile& out, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot open BVH file";
+  std::string text;
+  if (const Status read = read_file(path, text); !read) {
+    error = read.message();
     return false;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_bvh(text.str(), path, out, error);
+  return parse_bvh(text, path, out, error);
 }
 
 // Positions of every joint and End Site at `frame`, in the file's coordinates:

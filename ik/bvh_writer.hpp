@@ -11,7 +11,7 @@
 #include <cmath>
 #include <string>
 
-#include "atomic_file.hpp"
+#include "../io/file_io.hpp"
 #include "pose.hpp"
 #include "rotation_math.hpp"
 #include "skeleton.hpp"
@@ -147,7 +147,9 @@ inline bool write_bvh(const std::string& path, const Skeleton& s, const Skeleton
     error = path + ": " + error;
     return false;
   }
-  return write_file_atomically(path, text, error);
+  const Status written = write_file_atomically(path, text);
+  if (!written) error = written.message();
+  return written.is_ok();
 }
 
 }  // namespace deixis::ik

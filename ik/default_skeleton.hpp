@@ -22,7 +22,7 @@ inline SkeletonDesc mirrored_desc(const SkeletonDesc& d) {
     return s;
   };
   SkeletonDesc m = d;
-  m.side = d.side == Side::right ? Side::left : Side::right;
+  m.side = d.side == Hand::right ? Hand::left : Hand::right;
   for (JointDesc& j : m.joints) {
     j.name = swap_side(j.name);
     j.parent = swap_side(j.parent);
@@ -53,7 +53,7 @@ inline SkeletonDesc mirrored_desc(const SkeletonDesc& d) {
 // other arm has no finger and is held at rest. Rotation-vector limits in degrees,
 // model axes (x right, y up, z forward): +x tips a bone pointing up forwards,
 // -x swings a bone pointing down forwards, +z swings the right arm outwards.
-inline SkeletonDesc default_skeleton_desc(float height_m = kDefaultHeightM, Side side = Side::right) {
+inline SkeletonDesc default_skeleton_desc(float height_m = kDefaultHeightM, Hand side = Hand::right) {
   const float s = height_m / kDefaultHeightM;
   SkeletonDesc d;
   auto add = [&](const char* name, const char* parent, Eigen::Vector3f offset_1_70, Eigen::Vector3f lo,
@@ -93,24 +93,24 @@ inline SkeletonDesc default_skeleton_desc(float height_m = kDefaultHeightM, Side
   d.head = "Head";
   d.wrist = "RightHand";
   d.tip = "RightHandIndex4";
-  d.side = Side::right;
+  d.side = Hand::right;
   // The network's hand frame (Unity right hand): right axis along the fingers, up
   // out of the back of the hand, forward towards the thumb. At rest the fingers
   // point down (-y) and the back of the hand faces outwards (+x).
   d.hand_frame_forward = Eigen::Vector3f::UnitZ();
   d.hand_frame_up = Eigen::Vector3f::UnitX();
-  return side == Side::right ? d : mirrored_desc(d);
+  return side == Hand::right ? d : mirrored_desc(d);
 }
 
-// The default skeleton, built and validated. Throws std::invalid_argument for a
-// height outside 0.5 .. 2.5 m (construction time only).
-inline Skeleton default_skeleton(float height_m = kDefaultHeightM, Side side = Side::right) {
-  if (!(height_m >= 0.5f && height_m <= 2.5f))
-    throw std::invalid_argument("default_skeleton: height " + std::to_string(height_m) + " m is outside 0.5 .. 2.5 m");
+inline constexpr float kMinSkeletonHeightM = 0.5f, kMaxSkeletonHeightM = 2.5f;
+
+// The default skeleton, built and validated. For a height outside 0.5 .. 2.5 m
+// it is not built (`valid` false), which IkJob::Validate refuses; nothing throws.
+inline Skeleton default_skeleton(float height_m = kDefaultHeightM, Hand side = Hand::right) {
   Skeleton s;
+  if (!(height_m >= kMinSkeletonHeightM && height_m <= kMaxSkeletonHeightM)) return s;
   std::string error;
-  if (!build_skeleton(default_skeleton_desc(height_m, side), "default skeleton", s, error))
-    throw std::logic_error(error);
+  if (!build_skeleton(default_skeleton_desc(height_m, side), "default skeleton", s, error)) s.valid = false;
   return s;
 }
 

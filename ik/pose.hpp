@@ -5,27 +5,16 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "../features/root_frame.hpp"
 #include "skeleton.hpp"
 
 namespace deixis::ik {
-
-// Where the avatar stands: its root frame (origin at the eyes in standing pose,
-// forward on the ground plane) in its room. Model convention, metres.
-struct RootTransform {
-  Eigen::Vector3f position_world = Eigen::Vector3f::Zero();
-  Eigen::Quaternionf rotation_world = Eigen::Quaternionf::Identity();
-
-  Eigen::Vector3f point_to_world(const Eigen::Vector3f& p_root) const { return rotation_world * p_root + position_world; }
-  Eigen::Vector3f point_to_root(const Eigen::Vector3f& p_world) const {
-    return rotation_world.conjugate() * (p_world - position_world);
-  }
-};
 
 // Every joint of one frame. Caller-owned, fixed size (entries past
 // Skeleton::joint_count are unused). local_rotation[j] is joint j's frame relative
 // to its parent's (for the root joint: relative to the avatar's root frame);
 // identity is the rest pose. rotation_world / position_world are in the room
-// (RootTransform applied), model convention, metres.
+// (the avatar's RootFrame applied), model convention, metres.
 struct SkeletonPose {
   std::array<Eigen::Quaternionf, kMaxJoints> local_rotation;
   std::array<Eigen::Quaternionf, kMaxJoints> rotation_world;
@@ -60,8 +49,8 @@ inline void forward_kinematics(const Skeleton& s, const Eigen::Quaternionf& base
 }
 
 // Fills pose.rotation_world / position_world from pose.local_rotation.
-inline void forward_kinematics(const Skeleton& s, const RootTransform& root, SkeletonPose& pose) {
-  forward_kinematics(s, root.rotation_world, root.position_world, pose.local_rotation.data(),
+inline void forward_kinematics(const Skeleton& s, const RootFrame& root, SkeletonPose& pose) {
+  forward_kinematics(s, root.orientation_world(), root.origin_world, pose.local_rotation.data(),
                      pose.rotation_world.data(), pose.position_world.data());
 }
 

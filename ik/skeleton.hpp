@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../features/handedness.hpp"
 #include "joint_limits.hpp"
 
 namespace deixis::ik {
@@ -15,7 +16,6 @@ namespace deixis::ik {
 constexpr int kMaxJoints = 32;
 constexpr int kMaxChain = 12;
 
-enum class Side { right, left };
 
 // One joint as written in a skeleton file (see ik/README.md). Offsets in metres, in
 // the parent's rest frame (model convention: left-handed, x right, y up, z forward);
@@ -34,7 +34,7 @@ struct SkeletonDesc {
   std::string head;   // joint at the midpoint of the eyes; takes the head target
   std::string wrist;  // takes the hand target (position and rotation)
   std::string tip;    // index fingertip, a descendant of the wrist
-  Side side = Side::right;
+  Hand side = Hand::right;
   // Axes of the tracked head / hand frame (the network's rotations: columns right,
   // up, forward) expressed in the head / wrist joint's frame. Forward and up as
   // given; right = up x forward. Identity: the joint frame is the tracked frame.
@@ -76,7 +76,7 @@ struct Skeleton {
   Chain head_branch;   // sub_base .. head
   Chain arm_branch;    // sub_base .. wrist
   Chain finger;        // wrist .. tip
-  Side side = Side::right;
+  Hand side = Hand::right;
   // Tracked frame relative to the joint frame (see SkeletonDesc): the joint's
   // rotation is target_rotation * frame_in_joint.conjugate().
   Eigen::Quaternionf head_frame_in_joint = Eigen::Quaternionf::Identity();

@@ -3,12 +3,11 @@
 // Needs nlohmann_json::nlohmann_json; the solver headers do not.
 #pragma once
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
-#include "atomic_file.hpp"
+#include "../io/file_io.hpp"
+#include "../io/json_text.hpp"
 #include "default_skeleton.hpp"
 #include "skeleton.hpp"
 
@@ -55,10 +54,11 @@ inline bool json_frame(const nlohmann::json& root, const char* key, Eigen::Vecto
 // Parses skeleton JSON text; `source` (the file name) prefixes every error.
 inline bool parse_skeleton_json(const std::string& text, const std::string& source, Skeleton& out, std::string& error) {
   nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    error = source + ": not valid JSON (" + e.what() + ")";
+  JsonLimits limits;
+  limits.max_depth = 8;  // the format nests four levels
+  limits.max_bytes = std::size_t(1) << 20;
+  if (const Status parsed = parse_json_text(text, source, root, limits); !parsed) {
+    error = parsed.message();
     return false;
   }
   auto fail = [&](const std::string& what) {
@@ -75,9 +75,9 @@ inline bool parse_skeleton_json(const std::string& text, const std::string& sour
   SkeletonDesc d;
   if (root.contains("side")) {
     if (root["side"] == "right")
-      d.side = Side::right;
+      d.side = Hand::right;
     else if (root["side"] == "left")
-      d.side = Side::left;
+      d.side = Hand::left;
     else
       return fail("'side' must be \"right\" or \"left\"");
   }
@@ -126,18 +126,12 @@ inline bool parse_skeleton_json(const std::string& text, const std::string& sour
 }
 
 inline bool load_skeleton_json(const std::string& path, Skeleton& out, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot open skeleton file";
+  std::string text;
+  if (const Status read = read_file(path, text, std::size_t(1) << 20); !read) {
+    error = read.message();
     return false;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) {
-    error = path + ": read error";
-    return false;
-  }
-  return parse_skeleton_json(text.str(), path, out, error);
+  return parse_skeleton_json(text, path, out, error);
 }
 
 // The description of a built skeleton (limits back in degrees), e.g. to save it.
@@ -175,7 +169,7 @@ inline std::string skeleton_json_text(const SkeletonDesc& d) {
   root["format"] = kSkeletonFormat;
   root["version"] = kSkeletonFormatVersion;
   root["units"] = "m";
-  root["side"] = d.side == Side::right ? "right" : "left";
+  root["side"] = d.side == Hand::right ? "right" : "left";
   root["effectors"] = {{"head", d.head}, {"wrist", d.wrist}, {"tip", d.tip}};
   root["head_frame"] = {{"forward", vec(d.head_frame_forward)}, {"up", vec(d.head_frame_up)}};
   root["hand_frame"] = {{"forward", vec(d.hand_frame_forward)}, {"up", vec(d.hand_frame_up)}};
@@ -193,7 +187,9 @@ inline std::string skeleton_json_text(const SkeletonDesc& d) {
 }
 
 inline bool write_skeleton_json(const std::string& path, const SkeletonDesc& d, std::string& error) {
-  return write_file_atomically(path, skeleton_json_text(d), error);
+  const Status written = write_file_atomically(path, skeleton_json_text(d));
+  if (!written) error = written.message();
+  return written.is_ok();
 }
 
 }  // namespace deixis::ik

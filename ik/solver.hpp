@@ -32,7 +32,7 @@ namespace deixis::ik {
 struct IkJob {
   const Skeleton* skeleton = nullptr;        // not owned; built (valid) skeleton
   Effectors effectors;                       // targets in the avatar's root frame
-  RootTransform root;                        // the avatar's root in its room
+  RootFrame root;                            // the avatar's root in its room
   SolverSettings settings;
   const SkeletonPose* warm_start = nullptr;  // optional: previous result (may be `output`)
   SkeletonPose* output = nullptr;            // required: local rotations, world transforms
@@ -52,11 +52,11 @@ struct IkJob {
     const Effectors& e = effectors;
     if (!position_ok(e.head_position_root)) return bad("effectors.head_position_root is not finite (or beyond 1 km)");
     if (!position_ok(e.hand_position_root)) return bad("effectors.hand_position_root is not finite (or beyond 1 km)");
-    if (!position_ok(e.tip_position_root)) return bad("effectors.tip_position_root is not finite (or beyond 1 km)");
+    if (!position_ok(e.fingertip_position_root)) return bad("effectors.fingertip_position_root is not finite (or beyond 1 km)");
     if (!is_unit_quaternion(e.head_rotation_root)) return bad("effectors.head_rotation_root is not a unit quaternion");
     if (!is_unit_quaternion(e.hand_rotation_root)) return bad("effectors.hand_rotation_root is not a unit quaternion");
-    if (!position_ok(root.position_world)) return bad("root.position_world is not finite (or beyond 1 km)");
-    if (!is_unit_quaternion(root.rotation_world)) return bad("root.rotation_world is not a unit quaternion");
+    if (!position_ok(root.origin_world)) return bad("root.origin_world is not finite (or beyond 1 km)");
+    if (!std::isfinite(root.yaw)) return bad("root.yaw is not finite");
     const SolverSettings& s = settings;
     if (s.algorithm != Algorithm::fabrik && s.algorithm != Algorithm::ccd) return bad("settings.algorithm is unknown");
     if (!(s.max_iterations >= 0 && s.max_iterations <= 1000))
@@ -107,7 +107,7 @@ struct IkJob {
     t.head_rotation = (effectors.head_rotation_root * s.head_frame_in_joint.conjugate()).normalized();
     t.hand_position = effectors.hand_position_root;
     t.wrist_rotation = (effectors.hand_rotation_root * s.hand_frame_in_joint.conjugate()).normalized();
-    t.tip_position = effectors.tip_position_root;
+    t.tip_position = effectors.fingertip_position_root;
 
     // Finger, wrist pinned at the hand target.
     const Chain& f = s.finger;
@@ -198,12 +198,12 @@ struct IkJob {
 };
 
 // Effectors given in the room, brought into the avatar's root frame.
-inline Effectors effectors_world_to_root(const Effectors& world, const RootTransform& root) {
+inline Effectors effectors_world_to_root(const Effectors& world, const RootFrame& root) {
   Effectors r;
-  const Eigen::Quaternionf inv = root.rotation_world.conjugate();
+  const Eigen::Quaternionf inv = root.orientation_world().conjugate();
   r.head_position_root = root.point_to_root(world.head_position_root);
   r.hand_position_root = root.point_to_root(world.hand_position_root);
-  r.tip_position_root = root.point_to_root(world.tip_position_root);
+  r.fingertip_position_root = root.point_to_root(world.fingertip_position_root);
   r.head_rotation_root = (inv * world.head_rotation_root).normalized();
   r.hand_rotation_root = (inv * world.hand_rotation_root).normalized();
   return r;

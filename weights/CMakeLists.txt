@@ -1,1 +1,1 @@
-deixis_header_module(weights DEPS deixis::engine nlohmann_json::nlohmann_json)
+deixis_header_module(weights DEPS deixis::engine deixis::io nlohmann_json::nlohmann_json)

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../io/json_text.hpp"
 #include "assemble.hpp"
 #include "format_header.hpp"
 #include "tensor_layout.hpp"
@@ -19,16 +20,13 @@ inline constexpr const char* kJsonFormatName = "deixis-weights";
 inline LoadResult parse_json_weights(const std::string& text, const std::string& source) {
   using nlohmann::json;
   json doc;
-#if defined(__cpp_exceptions)
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return load_error(source, "not valid JSON at byte " + std::to_string(e.byte));
+  JsonLimits limits;
+  limits.max_depth = 8;  // the format nests four levels
+  if (const Status parsed = parse_json_text(text, source, doc, limits); !parsed) {
+    LoadResult r;
+    r.error = parsed.message();
+    return r;
   }
-#else
-  doc = json::parse(text, nullptr, false);
-  if (doc.is_discarded()) return load_error(source, "not valid JSON");
-#endif
   if (!doc.is_object()) return load_error(source, "top level is not a JSON object");
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     static const char* known[] = {"format", "version", "handedness", "architecture", "parameter_count",

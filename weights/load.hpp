@@ -4,17 +4,16 @@
 #include <vector>
 
 #include "binary_format.hpp"
-#include "file_io.hpp"
+#include "../io/file_io.hpp"
 #include "json_format.hpp"
 
 namespace deixis::weights {
 
 inline LoadResult load_weights_file(const std::string& path) {
   std::vector<unsigned char> bytes;
-  std::string error;
-  if (!read_file_bytes(path, bytes, error)) {
+  if (const Status read = read_file(path, bytes); !read) {
     LoadResult r;
-    r.error = error;
+    r.error = read.message();
     return r;
   }
   if (has_binary_magic(bytes.data(), bytes.size())) return parse_binary_weights(bytes.data(), bytes.size(), path);
@@ -25,14 +24,13 @@ inline LoadResult load_weights_file(const std::string& path) {
   return load_error(path, "neither a deixis JSON nor a deixis binary weights file");
 }
 
-inline bool save_binary_weights(const ModelWeights& model, const std::string& path, std::string& error) {
+inline Status save_binary_weights(const ModelWeights& model, const std::string& path) {
   const auto image = binary_weights_image(model);
-  return write_file_atomically(path, image.data(), image.size(), error);
+  return write_file_atomically(path, image.data(), image.size());
 }
 
-inline bool save_json_weights(const ModelWeights& model, const std::string& path, std::string& error) {
-  const std::string text = json_weights_text(model);
-  return write_file_atomically(path, text.data(), text.size(), error);
+inline Status save_json_weights(const ModelWeights& model, const std::string& path) {
+  return write_file_atomically(path, json_weights_text(model));
 }
 
 }  // namespace deixis::weights

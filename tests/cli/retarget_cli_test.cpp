@@ -30,9 +30,8 @@ std::vector<SyntheticFrame> session(const RootFrame& avatar = RootFrame{}) {
 
 const std::string& weights_file() {
   static const std::string p = [] {
-    std::string error;
     const std::string file = path("random.weights");
-    REQUIRE(weights::save_binary_weights(*random_model(51), file, error));
+    REQUIRE(weights::save_binary_weights(*random_model(51), file));
     return file;
   }();
   return p;
@@ -172,7 +171,7 @@ TEST_CASE("bad input ends with file, line and column, exit 2, and no output file
   write_session_csv(good, session());
   {
     std::ofstream(path("junk.weights")) << "{\"format\": \"deixis-weights\", \"version\": 1";
-    expect_refused("retarget --weights \"" + path("junk.weights") + "\" \"" + good + "\"", "junk", "cli-junk.weights: not valid JSON");
+    expect_refused("retarget --weights \"" + path("junk.weights") + "\" \"" + good + "\"", "junk", "cli-junk.weights: line 1, column 42: not valid JSON");
   }
   expect_refused("retarget --weights \"" + path("nope.weights") + "\" \"" + good + "\"", "nope", "cli-nope.weights: cannot open");
   expect_refused(w + "\"" + path("absent.csv") + "\"", "absent", "cli-absent.csv: cannot open");

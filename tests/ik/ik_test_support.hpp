@@ -19,7 +19,7 @@ inline Effectors effectors_of(const Skeleton& s, const SkeletonPose& pose) {
   e.head_rotation_root = (pose.rotation_world[static_cast<size_t>(s.head)] * s.head_frame_in_joint).normalized();
   e.hand_position_root = pose.position_world[static_cast<size_t>(s.wrist)];
   e.hand_rotation_root = (pose.rotation_world[static_cast<size_t>(s.wrist)] * s.hand_frame_in_joint).normalized();
-  e.tip_position_root = pose.position_world[static_cast<size_t>(s.tip)];
+  e.fingertip_position_root = pose.position_world[static_cast<size_t>(s.tip)];
   return e;
 }
 
@@ -37,7 +37,7 @@ inline SkeletonPose random_pose(const Skeleton& s, std::mt19937& rng, float frac
     }
     pose.local_rotation[static_cast<size_t>(j)] = from_swing_twist_angles(r, s.limits[static_cast<size_t>(j)].twist_axis);
   }
-  forward_kinematics(s, RootTransform{}, pose);
+  forward_kinematics(s, RootFrame{}, pose);
   return pose;
 }
 
@@ -113,7 +113,7 @@ inline SkeletonPose natural_pose(const Skeleton& s, std::mt19937& rng) {
   set("RightHandIndex1", V(-5, -3, -20), V(5, 3, 5));
   set("RightHandIndex2", V(0, 0, -30), V(0, 0, 0));
   set("RightHandIndex3", V(0, 0, -20), V(0, 0, 0));
-  forward_kinematics(s, RootTransform{}, pose);
+  forward_kinematics(s, RootFrame{}, pose);
   return pose;
 }
 
@@ -124,7 +124,7 @@ inline SkeletonPose blend(const Skeleton& s, const SkeletonPose& a, const Skelet
     const size_t k = static_cast<size_t>(j);
     m.local_rotation[k] = a.local_rotation[k].slerp(t, b.local_rotation[k]);
   }
-  forward_kinematics(s, RootTransform{}, m);
+  forward_kinematics(s, RootFrame{}, m);
   return m;
 }
 

@@ -13,6 +13,7 @@
 #include "ik/solver.hpp"
 #include "ik_test_support.hpp"
 
+using namespace deixis;
 using namespace deixis::ik;
 
 namespace {
@@ -28,7 +29,7 @@ std::string slurp(const std::string& path) {
 
 // A retargeted session: a motion through natural poses, solved frame by frame
 // (warm start), the avatar standing somewhere in its room.
-std::vector<SkeletonPose> session(const Skeleton& s, const RootTransform& root, int frames) {
+std::vector<SkeletonPose> session(const Skeleton& s, const RootFrame& root, int frames) {
   std::mt19937 rng(17);
   std::vector<SkeletonPose> out(static_cast<size_t>(frames));
   SkeletonPose a = test::natural_pose(s, rng), b = test::natural_pose(s, rng);
@@ -63,9 +64,9 @@ int bvh_index(const BvhFile& f, const Skeleton& s, int j) {
 
 TEST_CASE("BVH round trip: same joint positions within 0.1 mm, both axis conventions", "[ik][bvh]") {
   const Skeleton s = default_skeleton(1.64f);
-  RootTransform root;
-  root.position_world = Eigen::Vector3f(-0.8f, 1.55f, 2.1f);
-  root.rotation_world = Eigen::Quaternionf(Eigen::AngleAxisf(deg_to_rad(-150.0f), Eigen::Vector3f::UnitY()));
+  RootFrame root;
+  root.origin_world = Eigen::Vector3f(-0.8f, 1.55f, 2.1f);
+  root.yaw = deg_to_rad(-150.0f);
   const std::vector<SkeletonPose> frames = session(s, root, 90);
   const BvhAxes axes = GENERATE(BvhAxes::model, BvhAxes::right_handed);
   const std::string path = temp_path(axes == BvhAxes::model ? "session.bvh" : "session_rh.bvh");
@@ -99,7 +100,7 @@ TEST_CASE("BVH round trip: same joint positions within 0.1 mm, both axis convent
 
 TEST_CASE("BVH follows the format: channel order, frame count and frame time lines", "[ik][bvh]") {
   const Skeleton s = default_skeleton();
-  const std::vector<SkeletonPose> frames = session(s, RootTransform{}, 7);
+  const std::vector<SkeletonPose> frames = session(s, RootFrame{}, 7);
   const std::string path = temp_path("format.bvh");
   std::string error;
   REQUIRE(write_bvh(path, s, frames.data(), frames.size(), BvhOptions{}, error));
@@ -140,7 +141,7 @@ TEST_CASE("BVH follows the format: channel order, frame count and frame time lin
 
 TEST_CASE("BVH reader refuses bad files, naming file and line", "[ik][bvh]") {
   const Skeleton s = default_skeleton();
-  const std::vector<SkeletonPose> frames = session(s, RootTransform{}, 3);
+  const std::vector<SkeletonPose> frames = session(s, RootFrame{}, 3);
   std::string text, error;
   REQUIRE(bvh_text(s, frames.data(), frames.size(), BvhOptions{}, text, error));
   BvhFile f;
@@ -169,13 +170,13 @@ TEST_CASE("BVH reader refuses bad files, naming file and line", "[ik][bvh]") {
 
 TEST_CASE("BVH writer refuses non-finite poses and unwritable paths", "[ik][bvh]") {
   const Skeleton s = default_skeleton();
-  std::vector<SkeletonPose> frames = session(s, RootTransform{}, 2);
+  std::vector<SkeletonPose> frames = session(s, RootFrame{}, 2);
   frames[1].local_rotation[9].coeffs().setConstant(std::numeric_limits<float>::quiet_NaN());
   std::string error;
   CHECK_FALSE(write_bvh(temp_path("nan.bvh"), s, frames.data(), frames.size(), BvhOptions{}, error));
   CHECK(error.find("frame 1") != std::string::npos);
   CHECK(error.find("RightForeArm") != std::string::npos);
-  frames = session(s, RootTransform{}, 1);
+  frames = session(s, RootFrame{}, 1);
   CHECK_FALSE(write_bvh("/nonexistent-dir/x.bvh", s, frames.data(), frames.size(), BvhOptions{}, error));
   CHECK(error.find("/nonexistent-dir/x.bvh") != std::string::npos);
 }

@@ -17,6 +17,7 @@
 #include "support/demo_session_acts.hpp"
 #include "weights/default_model.hpp"
 
+using namespace deixis;
 using namespace deixis::ik;
 
 namespace {
@@ -69,14 +70,14 @@ TEST_CASE("the default skeleton meets the built-in model's end effectors on the 
   // through the right-handed model; the left-handed default skeleton).
   const deixis::Hand hand = GENERATE(deixis::Hand::right, deixis::Hand::left);
   const SessionOutputs s = default_model_on_demo_session(hand);
-  const Skeleton skeleton = default_skeleton(1.70f, hand == deixis::Hand::left ? Side::left : Side::right);
+  const Skeleton skeleton = default_skeleton(1.70f, hand == deixis::Hand::left ? Hand::left : Hand::right);
   const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
   SkeletonPose pose;
   IkResidual r;
   IkJob job = test::warm_job(skeleton, alg, pose, r);
   std::vector<float> tip, wrist, rotation;
   for (const deixis::NetworkOutput& y : s.y) {
-    REQUIRE(effectors_from_network_output(y.data(), job.effectors));
+    REQUIRE(decode_end_effectors(y.data(), job.effectors) == DecodeStatus::ok);
     REQUIRE(job.Run());
     tip.push_back(r.tip_m);
     wrist.push_back(r.hand_position_m);

@@ -15,6 +15,7 @@
 
 using deixis::testing::g_allocations;
 
+using namespace deixis;
 using namespace deixis::ik;
 
 TEST_CASE("a solve allocates nothing (FABRIK and CCD, cold and warm, reachable or not)", "[ik][realtime]") {
@@ -26,7 +27,7 @@ TEST_CASE("a solve allocates nothing (FABRIK and CCD, cold and warm, reachable o
   IkResidual residual;
   for (int i = 0; i < 20; ++i) {
     Effectors e = test::effectors_of(s, test::natural_pose(s, rng));
-    if (i % 4 == 3) e.tip_position_root += Eigen::Vector3f(0.0f, 0.5f, 2.0f);  // beyond reach
+    if (i % 4 == 3) e.fingertip_position_root += Eigen::Vector3f(0.0f, 0.5f, 2.0f);  // beyond reach
     IkJob job;
     job.skeleton = &s;
     job.effectors = e;

@@ -20,6 +20,7 @@
 #include "ik/effectors.hpp"
 #include "ik/solver.hpp"
 
+using namespace deixis;
 using namespace deixis::ik;
 
 namespace {
@@ -49,8 +50,8 @@ std::vector<std::vector<float>> reference_outputs(const std::string& path) {
 }  // namespace
 
 TEST_CASE("official model outputs are met by the default skeleton", "[ik][official]") {
-  const Side side = GENERATE(Side::right, Side::left);
-  const std::string file = side == Side::right ? "ismar2023-right.reference.json" : "ismar2023-left.reference.json";
+  const Hand side = GENERATE(Hand::right, Hand::left);
+  const std::string file = side == Hand::right ? "ismar2023-right.reference.json" : "ismar2023-left.reference.json";
   const std::vector<std::vector<float>> outputs = reference_outputs(std::string(DEIXIS_SHARED_DIR) + "/official/" + file);
   REQUIRE(!outputs.empty());
   const Skeleton s = default_skeleton(1.70f, side);
@@ -60,7 +61,7 @@ TEST_CASE("official model outputs are met by the default skeleton", "[ik][offici
   int met = 0;
   for (const std::vector<float>& y : outputs) {
     IkJob job;
-    REQUIRE(effectors_from_network_output(y.data(), job.effectors));
+    REQUIRE(decode_end_effectors(y.data(), job.effectors) == DecodeStatus::ok);
     SkeletonPose pose;
     IkResidual r;
     job.skeleton = &s;

@@ -14,12 +14,13 @@
 #include "ik/skeleton_json.hpp"
 #include "ik_test_support.hpp"
 
+using namespace deixis;
 using namespace deixis::ik;
 
 namespace {
 SkeletonPose rest_pose(const Skeleton& s) {
   SkeletonPose p;
-  forward_kinematics(s, RootTransform{}, p);
+  forward_kinematics(s, RootFrame{}, p);
   return p;
 }
 bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
@@ -53,13 +54,14 @@ TEST_CASE("default skeleton: head at the root origin, eyes 1.60 m up for 1.70 m,
   CHECK(s.arm_branch.size == 5);
   CHECK(s.finger.size == 5);
   CHECK(s.is_leaf(s.tip));
-  CHECK_THROWS_AS(default_skeleton(0.2f), std::invalid_argument);
+  CHECK_FALSE(default_skeleton(0.2f).valid);  // out of range: not built, never thrown
+  CHECK_FALSE(default_skeleton(2.6f).valid);
 }
 
 TEST_CASE("left-handed default is the mirror image of the right-handed one", "[ik][skeleton]") {
-  const Skeleton r = default_skeleton(1.7f, Side::right), l = default_skeleton(1.7f, Side::left);
+  const Skeleton r = default_skeleton(1.7f, Hand::right), l = default_skeleton(1.7f, Hand::left);
   REQUIRE(l.valid);
-  CHECK(l.side == Side::left);
+  CHECK(l.side == Hand::left);
   CHECK(l.names[static_cast<size_t>(l.wrist)] == "LeftHand");
   CHECK(l.names[static_cast<size_t>(l.tip)] == "LeftHandIndex4");
   // Posing both with mirrored rotations (S q S: quaternion (w, x, -y, -z)) gives mirrored positions.
@@ -76,7 +78,7 @@ TEST_CASE("left-handed default is the mirror image of the right-handed one", "[i
     const Eigen::Quaternionf q = pr.local_rotation[static_cast<size_t>(j)];
     pl.local_rotation[static_cast<size_t>(jl)] = Eigen::Quaternionf(q.w(), q.x(), -q.y(), -q.z());
   }
-  forward_kinematics(l, RootTransform{}, pl);
+  forward_kinematics(l, RootFrame{}, pl);
   const Eigen::Vector3f flip(-1.0f, 1.0f, 1.0f);
   CHECK((pl.position_world[static_cast<size_t>(l.tip)] - pr.position_world[static_cast<size_t>(r.tip)].cwiseProduct(flip)).norm() < 1e-5f);
   CHECK((pl.position_world[static_cast<size_t>(l.head)] - pr.position_world[static_cast<size_t>(r.head)].cwiseProduct(flip)).norm() < 1e-5f);
@@ -196,14 +198,14 @@ TEST_CASE("inconsistent skeleton descriptions are refused with a clear error", "
 }
 
 TEST_CASE("skeleton JSON: the default round-trips through a file", "[ik][skeleton][json]") {
-  const Skeleton s = default_skeleton(1.62f, Side::left);
+  const Skeleton s = default_skeleton(1.62f, Hand::left);
   const std::string path = temp_path("skeleton.json");
   std::string error;
   REQUIRE(write_skeleton_json(path, describe(s), error));
   Skeleton back;
   REQUIRE(load_skeleton_json(path, back, error));
   REQUIRE(back.joint_count == s.joint_count);
-  CHECK(back.side == Side::left);
+  CHECK(back.side == Hand::left);
   for (int j = 0; j < s.joint_count; ++j) {
     const size_t k = static_cast<size_t>(j);
     CHECK(back.names[k] == s.names[k]);

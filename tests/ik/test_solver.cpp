@@ -11,6 +11,7 @@
 #include "ik/solver.hpp"
 #include "ik_test_support.hpp"
 
+using namespace deixis;
 using namespace deixis::ik;
 
 namespace {
@@ -23,7 +24,7 @@ struct Solve {
 };
 
 Solve solve(const Skeleton& s, const Effectors& e, Algorithm alg, const SkeletonPose* warm = nullptr,
-            RootTransform root = {}) {
+            RootFrame root = {}) {
   Solve r;
   IkJob job;
   job.skeleton = &s;
@@ -52,8 +53,8 @@ TEST_CASE("solved pose re-composes: residual agrees with forward kinematics of t
   const Effectors e = test::effectors_of(s, truth);
   const Solve r = solve(s, e, alg);
   SkeletonPose fk = r.pose;
-  forward_kinematics(s, RootTransform{}, fk);
-  CHECK((fk.position_world[static_cast<size_t>(s.tip)] - e.tip_position_root).norm() == Approx(r.residual.tip_m).margin(1e-5));
+  forward_kinematics(s, RootFrame{}, fk);
+  CHECK((fk.position_world[static_cast<size_t>(s.tip)] - e.fingertip_position_root).norm() == Approx(r.residual.tip_m).margin(1e-5));
   CHECK(angle_between(fk.rotation_world[static_cast<size_t>(s.head)] * s.head_frame_in_joint, e.head_rotation_root) ==
         Approx(r.residual.head_rotation_rad).margin(1e-4));
   for (int j = 0; j < s.joint_count; ++j)
@@ -151,7 +152,7 @@ TEST_CASE("joint limits hold on every joint of every frame of a sweep", "[ik][so
   int checked = 0;
   for (int i = 0; i < 150; ++i) {
     Effectors e = test::effectors_of(s, test::random_pose(s, rng, 1.0f));
-    e.tip_position_root += Eigen::Vector3f(0.3f, 0.2f, 0.4f) * static_cast<float>(i % 3);  // some beyond reach
+    e.fingertip_position_root += Eigen::Vector3f(0.3f, 0.2f, 0.4f) * static_cast<float>(i % 3);  // some beyond reach
     const Solve r = solve(s, e, alg, have_previous ? &previous : nullptr);
     previous = r.pose;
     have_previous = true;
@@ -185,13 +186,13 @@ TEST_CASE("a target swept in small steps moves every joint by a few degrees at m
     const float r = deg_to_rad(az);
     const Eigen::Vector3f dir(std::sin(r), -0.2f, std::cos(r));
     Effectors e;
-    e.tip_position_root = shoulder + 0.45f * dir.normalized();
+    e.fingertip_position_root = shoulder + 0.45f * dir.normalized();
     Eigen::Quaternionf hand;
     REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f(0.0f, 1.0f, 0.0f), hand));
     // The hand frame's right axis runs along the fingers: point it at the target.
     const Eigen::Quaternionf turn = Eigen::Quaternionf::FromTwoVectors(hand * Eigen::Vector3f::UnitX(), dir.normalized());
     e.hand_rotation_root = (turn * hand).normalized();
-    e.hand_position_root = e.tip_position_root - e.hand_rotation_root * Eigen::Vector3f(0.17f, -0.02f, 0.01f);
+    e.hand_position_root = e.fingertip_position_root - e.hand_rotation_root * Eigen::Vector3f(0.17f, -0.02f, 0.01f);
     REQUIRE(rotation_from_6d(Eigen::Vector3f(dir.x() * 0.5f, -0.1f, 1.0f), Eigen::Vector3f::UnitY(), e.head_rotation_root));
     e.head_position_root = Eigen::Vector3f(0.0f, -0.01f, 0.01f);
     const Solve now = solve(s, e, alg, have_previous ? &previous : nullptr);
@@ -222,18 +223,18 @@ TEST_CASE("unreachable targets give a straight chain towards the target", "[ik][
   const int shoulder = s.find("RightArm"), elbow = s.find("RightForeArm"), wrist = s.wrist;
   const Eigen::Vector3f shoulder_rest(0.18f, -0.19f, -0.10f);
   Effectors e;
-  e.tip_position_root = shoulder_rest + 3.0f * dir;  // 3 m away: far beyond reach
+  e.fingertip_position_root = shoulder_rest + 3.0f * dir;  // 3 m away: far beyond reach
   Eigen::Quaternionf hand;
   REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(), hand));
   e.hand_rotation_root = (Eigen::Quaternionf::FromTwoVectors(hand * Eigen::Vector3f::UnitX(), dir) * hand).normalized();
-  e.hand_position_root = e.tip_position_root - 0.17f * dir;
+  e.hand_position_root = e.fingertip_position_root - 0.17f * dir;
   e.head_rotation_root = Eigen::Quaternionf::Identity();
   const Solve r = solve(s, e, alg);
   REQUIRE(test::pose_finite(s, r.pose));
   const auto& p = r.pose.position_world;
   const Eigen::Vector3f upper = (p[static_cast<size_t>(elbow)] - p[static_cast<size_t>(shoulder)]).normalized();
   const Eigen::Vector3f fore = (p[static_cast<size_t>(wrist)] - p[static_cast<size_t>(elbow)]).normalized();
-  const Eigen::Vector3f to_target = (e.tip_position_root - p[static_cast<size_t>(shoulder)]).normalized();
+  const Eigen::Vector3f to_target = (e.fingertip_position_root - p[static_cast<size_t>(shoulder)]).normalized();
   const Eigen::Vector3f finger = (p[static_cast<size_t>(s.tip)] - p[static_cast<size_t>(wrist)]).normalized();
   INFO(name_of(alg) << " direction " << dir.transpose());
   CHECK(rad_to_deg(std::acos(std::min(1.0f, upper.dot(fore)))) < 4.0f);        // elbow (nearly) straight
@@ -300,26 +301,26 @@ TEST_CASE("the root transform places the solved skeleton in the room", "[ik][sol
   const Algorithm alg = GENERATE(Algorithm::fabrik, Algorithm::ccd);
   std::mt19937 rng(4);
   const Effectors e = test::effectors_of(s, test::natural_pose(s, rng));
-  RootTransform root;
-  root.position_world = Eigen::Vector3f(1.5f, 1.62f, -2.0f);
-  root.rotation_world = Eigen::Quaternionf(Eigen::AngleAxisf(deg_to_rad(130.0f), Eigen::Vector3f::UnitY()));
+  RootFrame root;
+  root.origin_world = Eigen::Vector3f(1.5f, 1.62f, -2.0f);
+  root.yaw = deg_to_rad(130.0f);
   const Solve local = solve(s, e, alg);
   const Solve placed = solve(s, e, alg, nullptr, root);
   for (int j = 0; j < s.joint_count; ++j) {
     const size_t k = static_cast<size_t>(j);
     CHECK((placed.pose.position_world[k] - root.point_to_world(local.pose.position_world[k])).norm() < 1e-5f);
-    CHECK(angle_between(placed.pose.rotation_world[k], root.rotation_world * local.pose.rotation_world[k]) < 1e-4f);
+    CHECK(angle_between(placed.pose.rotation_world[k], root.orientation_world() * local.pose.rotation_world[k]) < 1e-4f);
     CHECK(placed.pose.local_rotation[k].coeffs() == local.pose.local_rotation[k].coeffs());
   }
   // Room-frame effectors brought back to the root frame give the same targets.
   Effectors world;
   world.head_position_root = root.point_to_world(e.head_position_root);
   world.hand_position_root = root.point_to_world(e.hand_position_root);
-  world.tip_position_root = root.point_to_world(e.tip_position_root);
-  world.head_rotation_root = root.rotation_world * e.head_rotation_root;
-  world.hand_rotation_root = root.rotation_world * e.hand_rotation_root;
+  world.fingertip_position_root = root.point_to_world(e.fingertip_position_root);
+  world.head_rotation_root = root.orientation_world() * e.head_rotation_root;
+  world.hand_rotation_root = root.orientation_world() * e.hand_rotation_root;
   const Effectors back = effectors_world_to_root(world, root);
-  CHECK((back.tip_position_root - e.tip_position_root).norm() < 1e-5f);
+  CHECK((back.fingertip_position_root - e.fingertip_position_root).norm() < 1e-5f);
   CHECK(angle_between(back.hand_rotation_root, e.hand_rotation_root) < 1e-4f);
 }
 
@@ -331,8 +332,8 @@ TEST_CASE("the fingertip wins when the hand target and the finger disagree", "[i
   std::mt19937 rng(9);
   const SkeletonPose truth = test::natural_pose(s, rng);
   Effectors e = test::effectors_of(s, truth);
-  const Eigen::Vector3f out = (e.tip_position_root - e.hand_position_root).normalized();
-  e.tip_position_root += 0.03f * out;
+  const Eigen::Vector3f out = (e.fingertip_position_root - e.hand_position_root).normalized();
+  e.fingertip_position_root += 0.03f * out;
   const Solve r = solve(s, e, alg);
   CHECK(r.residual.tip_m < 2e-3f);
   CHECK(r.residual.hand_position_m > 0.005f);
@@ -354,13 +355,13 @@ TEST_CASE("targets out of reach frame after frame: the best reachable pose, foun
   for (int f = 0; f < 60; ++f) {
     const float az = deg_to_rad(-20.0f + 0.5f * static_cast<float>(f));
     const Eigen::Vector3f dir = Eigen::Vector3f(std::sin(az), -0.1f, std::cos(az)).normalized();
-    job.effectors.tip_position_root = shoulder + 1.6f * dir;
+    job.effectors.fingertip_position_root = shoulder + 1.6f * dir;
     REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(),
                              job.effectors.hand_rotation_root));
     job.effectors.hand_rotation_root =
         (Eigen::Quaternionf::FromTwoVectors(job.effectors.hand_rotation_root * Eigen::Vector3f::UnitX(), dir) *
          job.effectors.hand_rotation_root).normalized();
-    job.effectors.hand_position_root = job.effectors.tip_position_root - 0.17f * dir;
+    job.effectors.hand_position_root = job.effectors.fingertip_position_root - 0.17f * dir;
     REQUIRE(job.Run());
     INFO(name_of(alg) << " frame " << f);
     REQUIRE(test::pose_finite(s, pose));

@@ -11,6 +11,7 @@
 #include "ik/effectors.hpp"
 #include "ik/solver.hpp"
 
+using namespace deixis;
 using namespace deixis::ik;
 
 namespace {
@@ -33,12 +34,12 @@ TEST_CASE("Validate refuses every bad field, naming it", "[ik][validate]") {
       {"output", [](IkJob& j) { j.output = nullptr; }},
       {"head_position_root", [&](IkJob& j) { j.effectors.head_position_root.x() = nan; }},
       {"hand_position_root", [&](IkJob& j) { j.effectors.hand_position_root.y() = nan; }},
-      {"tip_position_root", [&](IkJob& j) { j.effectors.tip_position_root.z() = nan; }},
-      {"tip_position_root", [](IkJob& j) { j.effectors.tip_position_root.z() = 1e6f; }},
+      {"fingertip_position_root", [&](IkJob& j) { j.effectors.fingertip_position_root.z() = nan; }},
+      {"fingertip_position_root", [](IkJob& j) { j.effectors.fingertip_position_root.z() = 1e6f; }},
       {"head_rotation_root", [&](IkJob& j) { j.effectors.head_rotation_root = not_unit; }},
       {"hand_rotation_root", [&](IkJob& j) { j.effectors.hand_rotation_root.w() = nan; }},
-      {"root.position_world", [&](IkJob& j) { j.root.position_world.x() = nan; }},
-      {"root.rotation_world", [&](IkJob& j) { j.root.rotation_world = not_unit; }},
+      {"root.origin_world", [&](IkJob& j) { j.root.origin_world.x() = nan; }},
+      {"root.yaw", [&](IkJob& j) { j.root.yaw = nan; }},
       {"algorithm", [](IkJob& j) { j.settings.algorithm = static_cast<Algorithm>(7); }},
       {"max_iterations", [](IkJob& j) { j.settings.max_iterations = -1; }},
       {"max_iterations", [](IkJob& j) { j.settings.max_iterations = 5000; }},
@@ -116,10 +117,17 @@ TEST_CASE("6D network outputs become orthonormal rotations; bad ones are refused
     y[18 + i] = tip_hand[i];
   }
   Effectors e;
-  REQUIRE(effectors_from_network_output(y, e));
-  CHECK((e.tip_position_root - (r * tip_hand + wp)).norm() < 1e-5f);
+  REQUIRE(decode_end_effectors(y, e) == DecodeStatus::ok);
+  CHECK((e.fingertip_position_root - (r * tip_hand + wp)).norm() < 1e-5f);
   CHECK((e.head_position_root - hp).norm() == 0.0f);
   CHECK(angle_between(e.hand_rotation_root, Eigen::Quaternionf(r)) < 1e-4f);
+  // One policy for a degenerate rotation: the fallback frame, reported.
+  for (int i = 0; i < 3; ++i) y[12 + i] = y[9 + i] * 2.0f;  // hand up parallel to its forward
+  REQUIRE(decode_end_effectors(y, e) == DecodeStatus::degenerate_rotation);
+  CHECK(is_unit_quaternion(e.hand_rotation_root));
+  CHECK((e.hand_rotation_root * Eigen::Vector3f::UnitZ() - r.col(2)).norm() < 1e-4f);
+  const Effectors before = e;
   y[10] = std::numeric_limits<float>::quiet_NaN();
-  CHECK_FALSE(effectors_from_network_output(y, e));
+  CHECK(decode_end_effectors(y, e) == DecodeStatus::non_finite);
+  CHECK(e.head_position_root == before.head_position_root);
 }

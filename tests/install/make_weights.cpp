@@ -6,9 +6,9 @@
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
-  std::string error;
-  if (!deixis::weights::save_binary_weights(*deixis::testing::random_model(7), argv[1], error)) {
-    std::fprintf(stderr, "%s\n", error.c_str());
+  const deixis::Status saved = deixis::weights::save_binary_weights(*deixis::testing::random_model(7), argv[1]);
+  if (!saved) {
+    std::fprintf(stderr, "%s\n", saved.message().c_str());
     return 1;
   }
   return 0;

@@ -60,8 +60,7 @@ void check_model(const std::string& model, const std::string& hand) {
   CHECK(from_bin.model->trained_hand == (hand == "right" ? deixis::Hand::right : deixis::Hand::left));
   // The C++ writer and the Python exporter produce the same bytes.
   std::vector<unsigned char> exported;
-  std::string error;
-  REQUIRE(deixis::read_file_bytes(bin_path, exported, error));
+  REQUIRE(deixis::read_file(bin_path, exported));
   CHECK(deixis::weights::binary_weights_image(*from_json.model) == exported);
 
   const auto reference = read_json(official(model + ".reference.json"));
