@@ -248,7 +248,9 @@ try {
   await page.setInputFiles('#file-input', [room]);
   await page.waitForFunction(() => document.getElementById('error').hidden);
   T.ok(true, 'a room description loads with no error');
-  await page.screenshot({ path: path.join(out, 'viewer-room.png') });
+  await page.evaluate((i) => window.deixisViewer.setFrame(i), cs0);
+  await page.mouse.move(0, 0);
+  await page.screenshot({ path: path.join(out, 'viewer-room.png') });  // the one in viewer/README.md
 } finally {
   await close();
 }
