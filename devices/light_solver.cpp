@@ -205,7 +205,8 @@ double LightPoseSolver::refine(Pose& pose, int& iterations) {
   return current;
 }
 
-bool LightPoseSolver::seed(const LightMeasurement* m, std::size_t count, Pose& out) {
+bool LightPoseSolver::seed(std::size_t n, Pose& out) {
+  const LightMeasurement* m = m_;
   // Rays from the last reading of both planes of each (station, sensor).
   struct Ray {
     int sensor;
@@ -214,9 +215,11 @@ bool LightPoseSolver::seed(const LightMeasurement* m, std::size_t count, Pose& o
   };
   std::array<Ray, kMaxMeasurements / 2> rays;
   int ray_count = 0;
-  for (std::size_t i = 0; i < count && ray_count < static_cast<int>(rays.size()); ++i) {
+  for (std::size_t ci = 0; ci < n && ray_count < static_cast<int>(rays.size()); ++ci) {
+    const auto i = static_cast<std::size_t>(chosen_[ci]);
     if (m[i].plane != 0) continue;
-    for (std::size_t j = 0; j < count; ++j) {
+    for (std::size_t cj = 0; cj < n; ++cj) {
+      const auto j = static_cast<std::size_t>(chosen_[cj]);
       if (m[j].plane != 1 || m[j].station != m[i].station || m[j].sensor != m[i].sensor) continue;
       const Station& s = stations_[static_cast<std::size_t>(m[i].station)];
       Eigen::Vector3d d;
@@ -227,6 +230,14 @@ bool LightPoseSolver::seed(const LightMeasurement* m, std::size_t count, Pose& o
     }
   }
   if (ray_count < 4) return false;
+  std::uint32_t seen = 0;
+  int seen_count = 0;
+  for (int i = 0; i < ray_count; ++i) {
+    const std::uint32_t bit = 1u << rays[static_cast<std::size_t>(i)].station;
+    if (!(seen & bit)) ++seen_count;
+    seen |= bit;
+  }
+  if (seen_count < settings_.min_seed_stations) return false;
 
   // Best orientations, each with its position in closed form (least squares
   // distance of the sensors to their rays).
@@ -277,9 +288,10 @@ bool LightPoseSolver::seed(const LightMeasurement* m, std::size_t count, Pose& o
     if (s.cost >= 1e300) continue;
     Pose p = s.pose;
     active_count_ = 0;
-    for (std::size_t i = 0; i < count && active_count_ < kMaxMeasurements; ++i)
-      if (stations_[static_cast<std::size_t>(m[i].station)].usable)
-        active_[static_cast<std::size_t>(active_count_++)] = {static_cast<int>(i), m[i].plane, m[i].angle};
+    for (std::size_t c = 0; c < n; ++c) {
+      const auto i = static_cast<std::size_t>(chosen_[c]);
+      active_[static_cast<std::size_t>(active_count_++)] = {static_cast<int>(i), m[i].plane, m[i].angle};
+    }
     int iterations = 0;
     const double c = refine(p, iterations);
     if (c < best_cost) {
@@ -290,27 +302,60 @@ bool LightPoseSolver::seed(const LightMeasurement* m, std::size_t count, Pose& o
   return best_cost < 1e300;
 }
 
-bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const Pose* prior, LightSolution& out) {
+bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const Pose* prior, LightSolution& out,
+                            std::uint32_t exclude_stations) {
   out = LightSolution{};
   m_ = m;
   count = std::min<std::size_t>(count, kMaxMeasurements);
-  std::size_t valid = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const LightMeasurement& x = m[i];
-    if (x.station >= 0 && x.station < station_count_ && x.sensor >= 0 && x.sensor < sensor_count_ &&
-        (x.plane == 0 || x.plane == 1) && std::isfinite(x.angle) && std::isfinite(x.other_angle) &&
-        stations_[static_cast<std::size_t>(x.station)].usable)
-      ++valid;
-  }
-  if (valid != count || static_cast<int>(count) < settings_.min_measurements) {
     // Invalid entries are a caller's bug or hostile input: refuse the batch rather than guess.
-    return false;
+    if (x.station < 0 || x.station >= station_count_ || x.sensor < 0 || x.sensor >= sensor_count_ ||
+        (x.plane != 0 && x.plane != 1) || !std::isfinite(x.angle) || !std::isfinite(x.other_angle) ||
+        !stations_[static_cast<std::size_t>(x.station)].usable)
+      return false;
   }
+  if (static_cast<int>(count) < settings_.min_measurements) return false;
+  const Pose* start = prior && prior->rotation.coeffs().allFinite() && prior->position.allFinite() ? prior : nullptr;
+
+  std::uint32_t present = 0;
+  for (std::size_t i = 0; i < count; ++i) present |= 1u << m[i].station;
+  present &= ~exclude_stations;
+  if (attempt(count, start, present, out) && !out.inconsistent_station) return true;
+  // A station whose angles disagree with the others (moved since its pose was
+  // measured, or a misassigned channel): leave each one out in turn and keep
+  // the best consistent fit of the rest.
+  int stations = 0;
+  for (int s = 0; s < station_count_; ++s) stations += (present >> s) & 1u;
+  if (stations < 3) return out.ok = out.ok && !out.inconsistent_station;
+  LightSolution best;
+  for (int s = 0; s < station_count_; ++s) {
+    if (!((present >> s) & 1u)) continue;
+    LightSolution trial;
+    if (attempt(count, start, present & ~(1u << s), trial) && !trial.inconsistent_station &&
+        (!best.ok || trial.rms_rad < best.rms_rad)) {
+      best = trial;
+      best.left_out_station = s;
+    }
+  }
+  out = best;
+  return out.ok;
+}
+
+bool LightPoseSolver::attempt(std::size_t count, const Pose* prior, std::uint32_t stations, LightSolution& out) {
+  out = LightSolution{};
+  const LightMeasurement* m = m_;
+  // Measurements of the chosen stations, in a compact list the seed and the rounds use.
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < count; ++i)
+    if ((stations >> m[i].station) & 1u) chosen_[n++] = static_cast<int>(i);
+  if (static_cast<int>(n) < settings_.min_measurements) return false;
+
   Pose pose;
-  if (prior && prior->rotation.coeffs().allFinite() && prior->position.allFinite()) {
+  if (prior) {
     pose = *prior;
     pose.rotation.normalize();
-  } else if (!seed(m, count, pose)) {
+  } else if (!seed(n, pose)) {
     return false;
   }
 
@@ -318,7 +363,8 @@ bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const 
   for (int round = 0; round < 4; ++round) {
     // Active set: visible sensors, the better plane reading for ambiguous ones, no outliers.
     active_count_ = 0;
-    for (std::size_t i = 0; i < count; ++i) {
+    for (std::size_t c = 0; c < n; ++c) {
+      const auto i = static_cast<std::size_t>(chosen_[c]);
       const LightMeasurement& x = m[i];
       if (!visible(x, pose)) continue;
       Active a{static_cast<int>(i), x.plane, x.angle};
@@ -333,11 +379,12 @@ bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const 
       std::array<double, kMaxMeasurements> sorted = scratch_;
       auto* begin = sorted.data();
       std::nth_element(begin, begin + active_count_ / 2, begin + active_count_);
-      const double limit =
-          std::max(settings_.outlier_floor_rad, settings_.outlier_mads * 1.4826 * sorted[static_cast<std::size_t>(active_count_ / 2)]);
+      const double limit = std::max(settings_.outlier_floor_rad,
+                                    settings_.outlier_mads * 1.4826 * sorted[static_cast<std::size_t>(active_count_ / 2)]);
       int kept = 0;
       for (int i = 0; i < active_count_; ++i)
-        if (scratch_[static_cast<std::size_t>(i)] <= limit) active_[static_cast<std::size_t>(kept++)] = active_[static_cast<std::size_t>(i)];
+        if (scratch_[static_cast<std::size_t>(i)] <= limit)
+          active_[static_cast<std::size_t>(kept++)] = active_[static_cast<std::size_t>(i)];
       const bool changed = kept != active_count_;
       active_count_ = kept;
       if (!changed && round > 1) break;
@@ -360,9 +407,22 @@ bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const 
     ++out.station_used[st];
     out.station_mask |= 1u << st;
   }
-  for (int s = 0; s < kMaxStations; ++s)
-    if (out.station_used[static_cast<std::size_t>(s)] > 0)
-      out.station_mean_abs_rad[static_cast<std::size_t>(s)] /= out.station_used[static_cast<std::size_t>(s)];
+  double total_abs = 0.0;
+  for (int s = 0; s < kMaxStations; ++s) {
+    const auto k = static_cast<std::size_t>(s);
+    total_abs += out.station_mean_abs_rad[k];
+    if (out.station_used[k] > 0) out.station_mean_abs_rad[k] /= out.station_used[k];
+  }
+  // A station is inconsistent when its mean residual is far above the rest's.
+  for (int s = 0; s < kMaxStations; ++s) {
+    const auto k = static_cast<std::size_t>(s);
+    const int others = active_count_ - out.station_used[k];
+    if (out.station_used[k] == 0 || others < settings_.min_measurements) continue;
+    const double rest = (total_abs - out.station_mean_abs_rad[k] * out.station_used[k]) / others;
+    if (out.station_mean_abs_rad[k] > settings_.station_outlier_floor_rad &&
+        out.station_mean_abs_rad[k] > settings_.station_outlier_ratio * rest)
+      out.inconsistent_station = true;
+  }
   out.rms_rad = std::sqrt(sum / std::max(1, active_count_));
   out.ok = out.rms_rad <= settings_.max_rms_rad && pose.position.allFinite() && pose.rotation.coeffs().allFinite();
   return out.ok;

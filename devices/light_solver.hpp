@@ -39,10 +39,15 @@ struct LightMeasurement {
 struct LightSolverSettings {
   int max_iterations = 30;
   int min_measurements = 8;          ///< fewer angles than this: no solve
+  /// A first pose (no prior) needs rays from this many stations: one station's
+  /// depth is weak, and a station that moved cannot be told from a good one.
+  int min_seed_stations = 2;
   double outlier_floor_rad = 2.5e-3; ///< residuals below this are never outliers
   double outlier_mads = 6.0;         ///< ... above max(floor, this x 1.4826 x median |residual|) are
   double max_rms_rad = 4e-3;         ///< a solution with a larger rms residual is refused
   double visibility_cos = -0.05;     ///< a sensor whose normal is this far from facing the station is not seen
+  double station_outlier_floor_rad = 1.5e-3;  ///< a station whose mean |residual| is above this ...
+  double station_outlier_ratio = 4.0;         ///< ... and this many times the other stations' is inconsistent
 };
 
 /// The outcome of one solve.
@@ -56,6 +61,8 @@ struct LightSolution {
   std::uint32_t station_mask = 0;  ///< bit i: station i contributed
   std::array<double, kMaxStations> station_mean_abs_rad{};  ///< mean |residual| per station (used ones)
   std::array<int, kMaxStations> station_used{};
+  bool inconsistent_station = false;  ///< one station's residuals are far above the others'
+  int left_out_station = -1;          ///< the station left out to reach this fit, if any
 };
 
 enum class LighthouseModelKind : std::uint8_t { lh2, lh1 };
@@ -69,7 +76,12 @@ class LightPoseSolver {
                   const std::vector<Eigen::Vector3d>& sensor_normals_model, const LightSolverSettings& settings = {});
 
   /// Solves from `prior` when given (the last pose), else seeds. No allocation.
-  bool solve(const LightMeasurement* measurements, std::size_t count, const Pose* prior, LightSolution& out);
+  /// Stations in `exclude_stations` (bit i: station i) are not used. When the
+  /// fit of all stations is poor or one station disagrees with the rest, and
+  /// three or more stations are present, each is left out in turn and the
+  /// best consistent fit kept (LightSolution::left_out_station).
+  bool solve(const LightMeasurement* measurements, std::size_t count, const Pose* prior, LightSolution& out,
+             std::uint32_t exclude_stations = 0);
 
   /// The model's angle for a sensor at `point_world` (for tests and residuals).
   double predict(int station, int plane, const Eigen::Vector3d& point_world) const;
@@ -97,7 +109,8 @@ class LightPoseSolver {
     double angle = 0.0;
   };
 
-  bool seed(const LightMeasurement* m, std::size_t count, Pose& out);
+  bool attempt(std::size_t count, const Pose* prior, std::uint32_t stations, LightSolution& out);
+  bool seed(std::size_t n, Pose& out);
   // LM over active_[0, active_count_); returns the final cost.
   double refine(Pose& pose, int& iterations);
   double residual(const Active& a, const LightMeasurement& m, const Pose& pose) const;
@@ -117,6 +130,7 @@ class LightPoseSolver {
   std::array<Active, kMaxMeasurements> active_{};
   int active_count_ = 0;
   std::array<double, kMaxMeasurements> scratch_{};
+  std::array<int, kMaxMeasurements> chosen_{};
 };
 
 }  // namespace deixis::devices

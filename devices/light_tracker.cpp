@@ -27,7 +27,7 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
                            const LightTrackerSettings& settings)
     : stations_(stations.size() > kMaxStations ? std::vector<BaseStation>(stations.begin(), stations.begin() + kMaxStations)
                                                : stations),
-      channel_map_(config.channel_map),
+      raw_to_model_(64, -1),
       sensor_count_(static_cast<int>(std::min<std::size_t>(config.sensor_count(), kMaxSensors))),
       head_model_(axes_pose(config.head)),
       imu_model_(axes_pose(config.imu_axes)),
@@ -36,6 +36,15 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
       solver_(LighthouseModelKind::lh2, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
       filter_(settings.filter, imu_model_),
       readings_(stations_.size()) {
+  // The configuration's channelMap lists, per model index, the raw sensor channel it arrives on.
+  if (config.channel_map.empty()) {
+    for (int k = 0; k < sensor_count_; ++k) raw_to_model_[static_cast<std::size_t>(k)] = k;
+  } else {
+    for (std::size_t k = 0; k < config.channel_map.size() && static_cast<int>(k) < sensor_count_; ++k) {
+      const int raw = config.channel_map[k];
+      if (raw >= 0 && raw < static_cast<int>(raw_to_model_.size())) raw_to_model_[static_cast<std::size_t>(raw)] = static_cast<int>(k);
+    }
+  }
   station_of_channel_.fill(-1);
   for (std::size_t i = 0; i < stations_.size(); ++i)
     if (stations_[i].channel >= 0 && stations_[i].channel < kLh2Channels)
@@ -62,8 +71,7 @@ void LightTracker::on_light(const LightPulse& p) {
     ++counts_.unknown_channel;
     return;
   }
-  int sensor = p.sensor;
-  if (!channel_map_.empty()) sensor = p.sensor < channel_map_.size() ? channel_map_[p.sensor] : -1;
+  const int sensor = p.sensor < raw_to_model_.size() ? raw_to_model_[p.sensor] : -1;
   if (sensor < 0 || sensor >= sensor_count_) {
     ++counts_.unmapped_sensor;
     return;
@@ -105,11 +113,35 @@ void LightTracker::solve(std::uint64_t now) {
   ++counts_.solves;
   if (!have_pose_) ++counts_.seeds;
   LightSolution sol;
-  if (!solver_.solve(batch_.data(), n, have_pose_ ? &last_.model_world : nullptr, sol)) {
+  // A station found inconsistent stays out; every 200 solves it is given another chance.
+  if (excluded_ != 0 && ++solves_since_exclusion_ >= 200) excluded_ = 0;
+  if (!solver_.solve(batch_.data(), n, have_pose_ ? &last_.model_world : nullptr, sol, excluded_)) {
     ++counts_.solve_failures;
     // A failed solve from the last pose: seed afresh next time.
     have_pose_ = false;
     return;
+  }
+  // A pose the device could not have reached since the last one (a bad fit of
+  // few angles, a reflection the outlier test could not see) is dropped; after
+  // several in a row the last pose is the suspect and the next solve seeds afresh.
+  if (have_pose_) {
+    const double dt = std::max(1e-3, (now - last_light_ticks_) / kTicksPerSecond);
+    const double moved = (sol.model_world.position - last_.model_world.position).norm();
+    const double turned = sol.model_world.rotation.angularDistance(last_.model_world.rotation);
+    if (moved > settings_.max_speed_mps * dt + settings_.jump_margin_m || turned > settings_.max_turn_radps * dt + 0.1) {
+      ++counts_.jumps_rejected;
+      if (++consecutive_jumps_ >= 8) {
+        have_pose_ = false;
+        consecutive_jumps_ = 0;
+      }
+      return;
+    }
+  }
+  consecutive_jumps_ = 0;
+  if (sol.left_out_station >= 0) {
+    excluded_ |= 1u << sol.left_out_station;
+    solves_since_exclusion_ = 0;
+    ++counts_.stations_left_out;
   }
   have_pose_ = true;
   last_ = sol;

@@ -50,6 +50,11 @@ struct LightTrackerSettings {
   LightSolverSettings solver;
   /// Angles older than this many rotor turns of their station are not used.
   double window_turns = 1.05;
+  /// A light pose implying more than this speed (plus jump_margin_m) or turn
+  /// rate (plus 0.1 rad) since the last one is dropped as a bad fit.
+  double max_speed_mps = 8.0;
+  double jump_margin_m = 0.01;
+  double max_turn_radps = 40.0;
   /// Fuse with the IMU (when the device sends one).
   bool fuse_imu = true;
   PoseFilterSettings filter;
@@ -60,6 +65,8 @@ struct LightTrackerCounts {
   std::uint64_t unknown_channel = 0;  ///< sweeps from a channel no configured station uses
   std::uint64_t unmapped_sensor = 0;  ///< sweeps whose sensor is not in the channel map
   std::uint64_t fused = 0;
+  std::uint64_t stations_left_out = 0;
+  std::uint64_t jumps_rejected = 0;     ///< light poses dropped as impossible jumps  ///< solves that found a station inconsistent and left it out
 };
 
 /// Note on time: light poses carry light ticks; fused poses carry the IMU's
@@ -102,7 +109,7 @@ class LightTracker final : public ViveEventSink {
 
   std::vector<BaseStation> stations_;
   std::array<int, kLh2Channels> station_of_channel_{};
-  std::vector<int> channel_map_;
+  std::vector<int> raw_to_model_;  // raw sensor channel -> model index, -1 if none
   int sensor_count_ = 0;
   Pose head_model_, imu_model_;
   PoseSink& sink_;
@@ -118,6 +125,9 @@ class LightTracker final : public ViveEventSink {
   std::uint64_t host_ns_ = 0;
   bool have_pose_ = false;
   bool have_imu_ = false;
+  std::uint32_t excluded_ = 0;
+  int solves_since_exclusion_ = 0;
+  int consecutive_jumps_ = 0;
   double imu_time_s_ = 0.0;
   LightSolution last_{};
   std::uint64_t last_light_ticks_ = 0;

@@ -1,5 +1,6 @@
 #include "pose_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace deixis::devices {
@@ -33,20 +34,25 @@ void PoseFilter::correct(const Pose& model_world, double time_s) {
     q_ = measured;
     p_ = model_world.position;
     v_.setZero();
+    accel_bias_.setZero();
     have_light_ = true;
     light_s_ = time_s;
     if (!have_time_) now_s_ = time_s;
     return;
   }
-  const double dt = std::max(time_s - light_s_, 1e-3);
+  const double dt = std::clamp(time_s - light_s_, 1e-3, 0.05);
+  const double w = settings_.bandwidth_radps;
+  const double k1 = std::min(0.9, 3.0 * w * dt);
   const Eigen::Vector3d e = model_world.position - p_;
-  p_ += settings_.position_gain * e;
-  v_ += settings_.velocity_gain * e / dt;
+  p_ += k1 * e;
+  v_ += 3.0 * w * w * dt * e;
+  accel_bias_ -= w * w * w * dt * e;
+  if (accel_bias_.norm() > 2.0) accel_bias_ *= 2.0 / accel_bias_.norm();
   const Eigen::Vector3d theta_world = rotation_log(measured * q_.conjugate());
-  q_ = (rotation_exp(settings_.orientation_gain * theta_world) * q_).normalized();
+  q_ = (rotation_exp(std::min(1.0, dt / settings_.orientation_time_s) * theta_world) * q_).normalized();
   // The remaining error, seen in the IMU frame, is what a gyro bias would have caused.
   const Eigen::Vector3d theta_imu = imu_to_model_.conjugate() * (q_.conjugate() * theta_world);
-  bias_ -= settings_.bias_gain * theta_imu / dt;
+  bias_ -= theta_imu * dt / (settings_.gyro_bias_time_s * settings_.gyro_bias_time_s);
   light_s_ = time_s;
 }
 
@@ -64,7 +70,7 @@ bool PoseFilter::predict(const ImuSample& s, Pose& out) {
     const Eigen::Vector3d w_model = imu_to_model_ * (s.gyro_imu - bias_);
     q_ = (q_ * rotation_exp(w_model * dt)).normalized();
     const Eigen::Vector3d f_world = q_ * (imu_to_model_ * s.accel_imu);
-    const Eigen::Vector3d a = f_world - settings_.gravity_mps2 * settings_.up_world;
+    const Eigen::Vector3d a = f_world - settings_.gravity_mps2 * settings_.up_world - accel_bias_;
     p_ += v_ * dt + 0.5 * a * dt * dt;
     v_ += a * dt;
   }

@@ -2,8 +2,8 @@
 // occlusion) with the IMU (250 to 1000 Hz): the gyroscope carries the
 // orientation and the accelerometer (gravity removed) the position between
 // light poses; each light pose pulls the state back (a second-order
-// complementary filter: position and velocity corrections, orientation and
-// gyro-bias corrections). Output at IMU rate; after `max_coast_s` without
+// complementary filter: position, velocity and accelerometer-bias
+// corrections; orientation and gyro-bias corrections). Output at IMU rate; after `max_coast_s` without
 // light the filter reports nothing until light returns.
 //
 // Frames: the state is the device's model frame in the world
@@ -25,13 +25,17 @@ namespace deixis::devices {
 struct PoseFilterSettings {
   Eigen::Vector3d up_world = Eigen::Vector3d::UnitZ();
   double gravity_mps2 = kStandardGravity;
-  double position_gain = 0.35;     ///< fraction of the position error removed per light pose
-  double velocity_gain = 0.05;     ///< velocity correction: this x error / (time since the last light pose)
-  double orientation_gain = 0.2;   ///< fraction of the orientation error removed per light pose
-  double bias_gain = 0.01;         ///< gyro-bias correction: this x error / time
-  double max_coast_s = 0.5;        ///< IMU-only ride-through limit
-  double reset_distance_m = 0.15;  ///< a light pose this far from the prediction resets the state to it
-  double max_imu_step_s = 0.05;    ///< a longer IMU gap is not integrated (re-synchronised)
+  /// Position loop: position, velocity and a world-frame acceleration bias
+  /// (accelerometer scale error, gravity leaking through a tilted world) are
+  /// corrected with the gains of a third-order observer whose three poles sit
+  /// at -bandwidth_radps: per light pose of interval dt, p += 3 w dt e,
+  /// v += 3 w^2 dt e, bias -= w^3 dt e (e = light - predicted position).
+  double bandwidth_radps = 8.0;
+  double orientation_time_s = 0.1;  ///< orientation error removed with this time constant
+  double gyro_bias_time_s = 2.0;    ///< gyro bias follows the orientation error with this time constant
+  double max_coast_s = 0.5;         ///< IMU-only ride-through limit
+  double reset_distance_m = 0.15;   ///< a light pose this far from the prediction resets the state to it
+  double max_imu_step_s = 0.05;     ///< a longer IMU gap is not integrated (re-synchronised)
 };
 
 class PoseFilter {
@@ -47,6 +51,7 @@ class PoseFilter {
   double light_age_s() const { return have_light_ && have_time_ ? now_s_ - light_s_ : 1e9; }
   const Eigen::Vector3d& velocity_world() const { return v_; }
   const Eigen::Vector3d& gyro_bias_imu() const { return bias_; }
+  const Eigen::Vector3d& accel_bias_world() const { return accel_bias_; }
 
  private:
   PoseFilterSettings settings_;
@@ -54,6 +59,7 @@ class PoseFilter {
   Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d p_ = Eigen::Vector3d::Zero(), v_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_bias_ = Eigen::Vector3d::Zero();  // world frame, m/s^2
   bool have_light_ = false, have_time_ = false;
   double light_s_ = 0.0, now_s_ = 0.0, last_imu_s_ = 0.0;
 };

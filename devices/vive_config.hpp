@@ -52,7 +52,7 @@ struct ViveConfig {
   int device_vid = 0, device_pid = 0;
   std::vector<Eigen::Vector3d> sensor_positions;  ///< lighthouse_config.modelPoints, metres
   std::vector<Eigen::Vector3d> sensor_normals;    ///< lighthouse_config.modelNormals, unit
-  std::vector<int> channel_map;                   ///< raw sensor channel -> model index
+  std::vector<int> channel_map;                   ///< per model index, the raw sensor channel it is reported on (libsurvive inverts it)
   ImuCalibration imu;
   /// A frame placed on the device by the configuration: unit axes plus_x and
   /// plus_z and an origin, all in the model frame (light_tracker.hpp makes a Pose of it).
