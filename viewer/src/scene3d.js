@@ -149,6 +149,9 @@ export class Stage {
     for (const k of ['user', 'avatar']) {
       const pane = document.createElement('div');
       pane.className = `stage-pane stage-${k}`;
+      const tags = document.createElement('div');
+      tags.className = 'stage-tags';
+      pane.appendChild(tags);
       const label = document.createElement('div');
       label.className = 'stage-label';
       pane.appendChild(label);
@@ -157,7 +160,7 @@ export class Stage {
       const controls = new OrbitControls(camera, pane);
       controls.enableDamping = false;
       controls.addEventListener('change', () => { this.dirty = true; });
-      this.views[k] = { pane, label, camera, controls, mode: 'orbit' };
+      this.views[k] = { pane, label, tags, camera, controls, mode: 'orbit' };
     }
     this.dirty = true;
     new ResizeObserver(() => { this.resize(); }).observe(container);
@@ -238,6 +241,20 @@ export class Stage {
     v.camera.position.add(tmpA.set(0, 0, -0.12).applyQuaternion(v.camera.quaternion));
   }
 
+  /// The room objects' labels (HTML, over the canvas) at their boxes' projected centres.
+  placeTags(v, vp, rooms) {
+    const holders = rooms.flatMap((r) => r.objects.children);
+    while (v.tags.children.length < holders.length) v.tags.appendChild(document.createElement('span'));
+    [...v.tags.children].forEach((tag, i) => {
+      const o = holders[i];
+      if (!o) { tag.hidden = true; return; }
+      tmpA.copy(o.position).project(v.camera);
+      tag.hidden = tmpA.z > 1 || Math.abs(tmpA.x) > 1 || Math.abs(tmpA.y) > 1;
+      if (tag.textContent !== o.userData.label) tag.textContent = o.userData.label;
+      tag.style.transform = `translate(${((tmpA.x + 1) / 2) * vp.w}px, ${((1 - tmpA.y) / 2) * vp.h}px)`;
+    });
+  }
+
   render() {
     const R = this.renderer;
     R.setScissorTest(true);
@@ -252,6 +269,7 @@ export class Stage {
       R.setScissor(vp.x, y, vp.w, vp.h);
       R.autoClear = true;
       R.render(this.rooms[k].scene, v.camera);
+      this.placeTags(v, vp, this.layout === 'overlay' ? [this.rooms.avatar, this.rooms.user] : [this.rooms[k]]);
       if (this.layout === 'overlay') {
         // The user's room drawn into the same depth buffer, without its own background or floor.
         const u = this.rooms.user;
