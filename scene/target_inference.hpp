@@ -75,7 +75,7 @@ struct InferenceSettings {
   float reach_near_m = 0.3f;         ///< pointing: the fingertip ends this far from the eye at least
   float reach_far_m = 0.9f;          ///< and at most (times user_scale)
   float touch_depth_sigma_m = 0.06f; ///< touchable objects: the fingertip's distance short of them, still hand
-  float head_sigma_deg = 6.0f;       ///< spread of the head-turn cue (plus head_share_spread of the angle)
+  float head_sigma_deg = 4.0f;       ///< spread of the head-turn cue (plus head_share_spread of the angle)
   float head_share_yaw = 0.7f;       ///< the head turns this share of the target's azimuth
   float head_share_pitch = 0.6f;     ///< and of its elevation
   float head_share_spread = 0.25f;   ///< how much that share varies between people
@@ -84,16 +84,16 @@ struct InferenceSettings {
   float evidence_time_constant_s = 0.08f;
   float velocity_time_constant_s = 0.05f;
 
-  float switch_probability = 0.55f;       ///< reaching: the leader needs this
-  float switch_margin = 0.2f;             ///< over the current target's probability
-  float dwell_s = 0.1f;                   ///< for this long
+  float switch_probability = 0.4f;        ///< reaching: the leader needs this
+  float switch_margin = 0.1f;             ///< over the current target's probability
+  float dwell_s = 0.033f;                 ///< for this long (one frame at 30 fps: the evidence is filtered already)
   float hold_switch_probability = 0.8f;   ///< holding still: stronger evidence
   float hold_dwell_s = 0.15f;             ///< for longer
 
   float idle_elevation_deg = 25.0f;       ///< arm below this off straight down, and not rising: idle
   float still_speed_mps = 0.12f;          ///< fingertip slower than this: holding (or idle)
   float retract_rate_deg_s = 45.0f;       ///< arm lowering faster than this: retracting
-  float contact_distance_m = 0.03f;       ///< fingertip this close to a touchable box: contact
+  float contact_distance_m = 0.01f;       ///< fingertip this close to a touchable box: contact
 
   /// An empty string when every value is usable, else the reason.
   const char* invalid_reason() const noexcept {
@@ -459,12 +459,9 @@ class TargetInference {
     output_.action = touching ? DeicticAction::touching : DeicticAction::pointing;
     Eigen::Vector3f user_point = c.position_world;
     if (touching) {
-      if (distance_to_box(c.box, tip) <= settings_.contact_distance_m) {
-        if (!in_contact_) contact_point_ = closest_point_on_box(c.box, tip);
-        in_contact_ = true;
-      } else {
-        in_contact_ = false;
-      }
+      // In contact, the touch point follows the fingertip over the box.
+      in_contact_ = distance_to_box(c.box, tip) <= settings_.contact_distance_m;
+      if (in_contact_) contact_point_ = closest_point_on_box(c.box, tip);
       if (in_contact_) user_point = contact_point_;
       output_.point_on_object_world = user_point;
     } else {

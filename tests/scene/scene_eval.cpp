@@ -150,6 +150,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   bool check = false;
+  int glide = -1;
+  std::vector<std::string> overrides;  // --set=name=value for tuning the InferenceSettings
+  // --oracle-delay=S: replace the inference by the true target given S seconds
+  // after the motion's Gaze (or Transition) starts: what a perfect but late
+  // inference would give.
+  double oracle_delay = -1.0;  // the inferred run's TargetTransition frames (-1: the default, as for the true targets)
   // The generated takes complete a pointing on the ray from the eyes'
   // midpoint (weights/training/generator.py), so their people are measured
   // with Eye::center; --eye right shows what a wrong eye setting costs.
@@ -157,6 +163,9 @@ int main(int argc, char** argv) {
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--check") check = true;
+    else if (arg.rfind("--set=", 0) == 0) overrides.push_back(arg.substr(6));
+    else if (arg.rfind("--oracle-delay=", 0) == 0) oracle_delay = std::atof(arg.c_str() + 15);
+    else if (arg.rfind("--glide=", 0) == 0) glide = std::atoi(arg.c_str() + 8);
     else if (arg == "--eye=right") eye = deixis::scene::Eye::right;
     else if (arg == "--eye=left") eye = deixis::scene::Eye::left;
     else if (arg == "--eye=center") eye = deixis::scene::Eye::center;
@@ -221,6 +230,30 @@ int main(int argc, char** argv) {
     deixis::scene::InferenceSettings settings;
     settings.user_scale = scale;
     settings.dominant_eye = eye;
+    for (const std::string& o : overrides) {
+      const auto eq = o.find('=');
+      const std::string name = o.substr(0, eq);
+      const float v = std::strtof(o.c_str() + eq + 1, nullptr);
+      float* field = name == "switch_probability" ? &settings.switch_probability
+                     : name == "switch_margin" ? &settings.switch_margin
+                     : name == "dwell_s" ? &settings.dwell_s
+                     : name == "hold_switch_probability" ? &settings.hold_switch_probability
+                     : name == "hold_dwell_s" ? &settings.hold_dwell_s
+                     : name == "ray_sigma_deg" ? &settings.ray_sigma_deg
+                     : name == "ray_sigma_per_speed" ? &settings.ray_sigma_per_speed
+                     : name == "heading_sigma_deg" ? &settings.heading_sigma_deg
+                     : name == "heading_floor_m" ? &settings.heading_floor_m
+                     : name == "head_sigma_deg" ? &settings.head_sigma_deg
+                     : name == "lookahead_s" ? &settings.lookahead_s
+                     : name == "evidence_time_constant_s" ? &settings.evidence_time_constant_s
+                     : name == "still_speed_mps" ? &settings.still_speed_mps
+                     : nullptr;
+      if (!field) {
+        std::fprintf(stderr, "unknown setting %s\n", name.c_str());
+        return 2;
+      }
+      *field = v;
+    }
     TargetInference inference;
     if (const deixis::Status s = inference.configure(settings, user_room.value, avatar_room.value); !s) {
       std::fprintf(stderr, "%s\n", s.message().c_str());
@@ -230,8 +263,12 @@ int main(int argc, char** argv) {
     config.user_root_world = user_room.value.placement_world;
     config.avatar_root_world = avatar_room.value.placement_world;
     config.user_scale = config.avatar_scale = scale;
-    deixis::Retargeter truth(model.model, config), inferred(model.model, config);
+    deixis::RetargeterConfig inferred_config = config;
+    if (glide >= 0) inferred_config.target_transition.transition_frames = glide;
+    deixis::Retargeter truth(model.model, config), inferred(model.model, inferred_config);
     std::vector<std::string> held(frames.size());
+    double oracle_start = -1.0;
+    Vector3f oracle_user = Vector3f::Zero(), oracle_avatar = Vector3f::Zero();
     std::vector<std::string> action(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const Frame& f = frames[k];
@@ -255,7 +292,22 @@ int main(int argc, char** argv) {
       if (f.state == "Idle" || f.state == "Hold") T.idle_hold_seconds += 1.0 / 30.0;
       T.seconds += 1.0 / 30.0;
       truth.step(f.user, f.user_target, f.avatar_target);
-      inferred.step(f.user, r.user_target_world, r.avatar_target_world);
+      if (oracle_delay >= 0.0) {
+        // The motion's start: Gaze after Idle, or Transition.
+        if ((f.state == "Gaze" || f.state == "Transition") && k > 0 && frames[k - 1].state != f.state) oracle_start = f.time;
+        if (oracle_start >= 0.0 && f.time >= oracle_start + oracle_delay - 1e-6) {
+          oracle_user = f.user_target;
+          oracle_avatar = f.avatar_target;
+          oracle_start = -1.0;
+        }
+        if (k == 0) {
+          oracle_user = f.user_target;
+          oracle_avatar = f.avatar_target;
+        }
+        inferred.step(f.user, oracle_user, oracle_avatar);
+      } else {
+        inferred.step(f.user, r.user_target_world, r.avatar_target_world);
+      }
       const bool completion = f.state == "Hold" && k > 0 && frames[k - 1].state != "Hold";
       if (!completion) continue;
       ++T.completions;
@@ -265,8 +317,18 @@ int main(int argc, char** argv) {
       if (!right && T.misses.size() < 12)
         T.misses.push_back(session + " t=" + std::to_string(f.time) + " true " + f.true_object + " inferred '" +
                            held[k] + "'");
+      ErrorSums one_truth, one_inferred;
+      one_truth.add(truth.effectors(), config.avatar_root_world, f.avatar_target, f.true_action == "touching");
+      one_inferred.add(inferred.effectors(), config.avatar_root_world, f.avatar_target, f.true_action == "touching");
       T.with_truth.add(truth.effectors(), config.avatar_root_world, f.avatar_target, f.true_action == "touching");
       T.with_inferred.add(inferred.effectors(), config.avatar_root_world, f.avatar_target, f.true_action == "touching");
+      std::size_t first_held = k;
+      while (first_held > 0 && held[first_held - 1] == f.true_object) --first_held;
+      if (std::getenv("SCENE_EVAL_WORST"))
+        std::printf("worst %s t=%.2f %s d=%.3f held_for=%.2f\n", session.c_str(), f.time, f.true_action.c_str(),
+                    f.true_action == "touching" ? one_inferred.PE() - one_truth.PE()
+                                                : (one_inferred.HE() + one_inferred.VE() - one_truth.HE() - one_truth.VE()),
+                    f.time - frames[first_held].time);
       // The motion: from its Gaze (or Transition) to this completion.
       std::size_t start = k;
       while (start > 0 && frames[start - 1].state != "Gaze" && frames[start - 1].state != "Transition") --start;
