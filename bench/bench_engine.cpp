@@ -17,6 +17,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "engine/kernels/dispatch.hpp"
+#include "engine/kernels/pack.hpp"
 #include "engine/model.hpp"
 #include "engine/retargeter.hpp"
 #include "features/angle_features.hpp"
@@ -139,6 +141,43 @@ void BM_WindowForward(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 BENCHMARK(BM_WindowForward);
+
+// The window forward through one build of the hot kernels (every build this
+// CPU runs, by name: BM_WindowForwardIsa/avx512 ...): the same work as
+// BM_WindowForward, nothing reused.
+void window_forward_isa(benchmark::State& state, const deixis::NetworkKernels* k) {
+  auto packed = std::make_unique<deixis::PackedNetwork>();
+  deixis::pack_network(*bench_model(), *packed);
+  const std::vector<WindowPair>& windows = bench_windows();
+  deixis::WindowGate gu, ga;
+  deixis::WindowProducts pu, pa;
+  deixis::NetworkOutput y;
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const WindowPair& w = windows[n];
+    const deixis::GateArgs g{w.user.data(), w.avatar.data(), gu.data(), ga.data()};
+    k->gate(*packed, &g, 1);
+    for (int t = 0; t < deixis::kWindowFrames; ++t) {
+      k->angle_products(*packed, w.user.col(t).data(), pu.col(t).data());
+      k->angle_products(*packed, w.avatar.col(t).data(), pa.col(t).data());
+    }
+    const deixis::ForwardArgs f{pu.data(), pa.data(), gu.data(), ga.data(),
+                                w.avatar(deixis::kScaleOffset, deixis::kWindowFrames - 1), y.data()};
+    k->forward(*packed, &f, 1);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+    if (++n == windows.size()) n = 0;
+  }
+  state.SetLabel(k->isa);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
+const bool g_isa_benchmarks_registered = [] {
+  for (const char* isa : {"sse2", "avx2", "avx512"})
+    if (const deixis::NetworkKernels* k = deixis::network_kernels_for(isa))
+      benchmark::RegisterBenchmark((std::string("BM_WindowForwardIsa/") + isa).c_str(), window_forward_isa, k);
+  return true;
+}();
 
 // One Retargeter frame: root-frame transforms, target transition, the user
 // row, the window forward, the autoregressive avatar row and the effectors.

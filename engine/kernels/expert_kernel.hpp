@@ -23,12 +23,12 @@ template <int In, int OutP>
 DEIXIS_SIMD_INLINE void expert_products(const PackedExperts<In, OutP>& w, const float* x, float* p) {
   using V = Vec<kKernelHidden>;
   V acc[kKernelExperts];
-  for (int e = 0; e < kKernelExperts; ++e) acc[e] = V::load(w.b0 + e * kKernelHidden);
-  for (int k = 0; k < In; ++k) {
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) acc[e] = V::load(w.b0 + e * kKernelHidden);
+  DEIXIS_UNROLL for (int k = 0; k < In; ++k) {
     const V xk = V::set1(x[k]);
-    for (int e = 0; e < kKernelExperts; ++e) acc[e] = fma(V::load(w.w0[k] + e * kKernelHidden), xk, acc[e]);
+    DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) acc[e] = fma(V::load(w.w0[k] + e * kKernelHidden), xk, acc[e]);
   }
-  for (int e = 0; e < kKernelExperts; ++e) acc[e].store(p + e * kKernelHidden);
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) acc[e].store(p + e * kKernelHidden);
 }
 
 /// h = ELU(s * sum_e g_e p_e + t): one frame's hidden layer from its products.
@@ -37,7 +37,7 @@ DEIXIS_SIMD_INLINE Vec<kKernelHidden> expert_hidden(const PackedExperts<In, OutP
                                                     const float* gate) {
   using V = Vec<kKernelHidden>;
   V blend = V::load(p) * V::set1(gate[0]);
-  for (int e = 1; e < kKernelExperts; ++e) blend = fma(V::load(p + e * kKernelHidden), V::set1(gate[e]), blend);
+  DEIXIS_UNROLL for (int e = 1; e < kKernelExperts; ++e) blend = fma(V::load(p + e * kKernelHidden), V::set1(gate[e]), blend);
   return elu(fma(blend, V::load(w.bn_scale), V::load(w.bn_shift)));
 }
 
@@ -50,28 +50,28 @@ DEIXIS_SIMD_INLINE void expert_output(const PackedExperts<In, OutP>& w, const Ve
   using V = Vec<kKernelHidden>;
   constexpr int kOut = OutP / kKernelHidden;
   alignas(64) float gh[kKernelExperts][kKernelHidden];  // g_e h, summed over the sides
-  for (int e = 0; e < kKernelExperts; ++e) {
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) {
     V v = h[0] * V::set1(gate[0][e]);
     if constexpr (Sides == 2) v = fma(h[1], V::set1(gate[1][e]), v);
     v.store(gh[e]);
   }
   V acc[2][kOut];
-  for (int o = 0; o < kOut; ++o) {
+  DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) {
     acc[0][o] = V::zero();
     acc[1][o] = V::zero();
   }
-  for (int e = 0; e < kKernelExperts; ++e) {
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) {
     float g = gate[0][e];
     if constexpr (Sides == 2) g += gate[1][e];
     const V ge = V::set1(g);
-    for (int o = 0; o < kOut; ++o) acc[e & 1][o] = fma(V::load(w.b1[e] + o * kKernelHidden), ge, acc[e & 1][o]);
-    for (int k = 0; k < kKernelHidden; ++k) {
+    DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) acc[e & 1][o] = fma(V::load(w.b1[e] + o * kKernelHidden), ge, acc[e & 1][o]);
+    DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) {
       const V ghk = V::set1(gh[e][k]);
-      for (int o = 0; o < kOut; ++o)
+      DEIXIS_UNROLL for (int o = 0; o < kOut; ++o)
         acc[e & 1][o] = fma(V::load(w.w1[e][k] + o * kKernelHidden), ghk, acc[e & 1][o]);
     }
   }
-  for (int o = 0; o < kOut; ++o) (acc[0][o] + acc[1][o]).store(out + o * kKernelHidden);
+  DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) (acc[0][o] + acc[1][o]).store(out + o * kKernelHidden);
 }
 
 }  // namespace deixis::DEIXIS_SIMD_NS

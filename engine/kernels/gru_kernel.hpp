@@ -26,82 +26,109 @@ struct GruState {
   alignas(64) float h_floats[S][P];
 
   DEIXIS_SIMD_INLINE void reset() {
-    for (int s = 0; s < S; ++s) {
+    DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
       h[s] = Vec<P>::zero();
       h[s].store(h_floats[s]);
     }
   }
 };
 
-/// One step of S sequences: x[s] points at sequence s's In inputs.
+/// A step's gate pre-activations for S sequences (kSplit partial sums of
+/// the recurrent part).
+template <int P, int S>
+struct GruGates {
+  static constexpr int kSplit = S == 1 ? 2 : 1;
+  Vec<P> r[kSplit][S], z[kSplit][S], nh[kSplit][S], ni[S];
+};
+
+/// The products of a step: x[s] points at sequence s's In inputs; reads the
+/// state, writes nothing.
 template <int In, int H, int P, int S>
-DEIXIS_SIMD_INLINE void gru_step(const PackedGruLayer<In, H, P>& w, const float* const (&x)[S], GruState<P, S>& st) {
+DEIXIS_SIMD_INLINE void gru_gates(const PackedGruLayer<In, H, P>& w, const float* const (&x)[S],
+                                  const GruState<P, S>& st, GruGates<P, S>& g) {
   using V = Vec<P>;
-  constexpr int kSplit = S == 1 ? 2 : 1;  // partial sums per gate for the recurrent part
-  V r[kSplit][S], z[kSplit][S], nh[kSplit][S], ni[S];
-  for (int s = 0; s < S; ++s) {
-    r[0][s] = V::load(w.bias_r);
-    z[0][s] = V::load(w.bias_z);
-    ni[s] = V::load(w.bias_in);
-    nh[0][s] = V::load(w.bias_hn);
-    if constexpr (kSplit == 2) r[1][s] = z[1][s] = nh[1][s] = V::zero();
+  constexpr int kSplit = GruGates<P, S>::kSplit;
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+    g.r[0][s] = V::load(w.bias_r);
+    g.z[0][s] = V::load(w.bias_z);
+    g.ni[s] = V::load(w.bias_in);
+    g.nh[0][s] = V::load(w.bias_hn);
+    if constexpr (kSplit == 2) g.r[1][s] = g.z[1][s] = g.nh[1][s] = V::zero();
   }
-  for (int k = 0; k < In; ++k) {
+  DEIXIS_UNROLL for (int k = 0; k < In; ++k) {
     const V wr = V::load(w.w_ih[k][0]), wz = V::load(w.w_ih[k][1]), wn = V::load(w.w_ih[k][2]);
-    for (int s = 0; s < S; ++s) {
+    DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
       const V xk = V::set1(x[s][k]);
-      r[0][s] = fma(wr, xk, r[0][s]);
-      z[0][s] = fma(wz, xk, z[0][s]);
-      ni[s] = fma(wn, xk, ni[s]);
+      g.r[0][s] = fma(wr, xk, g.r[0][s]);
+      g.z[0][s] = fma(wz, xk, g.z[0][s]);
+      g.ni[s] = fma(wn, xk, g.ni[s]);
     }
   }
-  for (int k = 0; k < H; ++k) {
-    const int part = k % kSplit;
-    const V wr = V::load(w.w_hh[k][0]), wz = V::load(w.w_hh[k][1]), wn = V::load(w.w_hh[k][2]);
-    for (int s = 0; s < S; ++s) {
-      const V hk = V::set1(st.h_floats[s][k]);
-      r[part][s] = fma(wr, hk, r[part][s]);
-      z[part][s] = fma(wz, hk, z[part][s]);
-      nh[part][s] = fma(wn, hk, nh[part][s]);
+  static_assert(H % kSplit == 0, "the split halves the columns");
+  DEIXIS_UNROLL for (int k = 0; k < H; k += kSplit) {
+    DEIXIS_UNROLL for (int part = 0; part < kSplit; ++part) {
+      const V wr = V::load(w.w_hh[k + part][0]), wz = V::load(w.w_hh[k + part][1]), wn = V::load(w.w_hh[k + part][2]);
+      DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+        const V hk = V::set1(st.h_floats[s][k + part]);
+        g.r[part][s] = fma(wr, hk, g.r[part][s]);
+        g.z[part][s] = fma(wz, hk, g.z[part][s]);
+        g.nh[part][s] = fma(wn, hk, g.nh[part][s]);
+      }
     }
   }
-  for (int s = 0; s < S; ++s) {
-    V rs = r[0][s], zs = z[0][s], nhs = nh[0][s];
-    if constexpr (kSplit == 2) {
-      rs = rs + r[1][s];
-      zs = zs + z[1][s];
-      nhs = nhs + nh[1][s];
+}
+
+/// The activations and the new state: h' = n + z (h - n).
+template <int P, int S>
+DEIXIS_SIMD_INLINE void gru_update(const GruGates<P, S>& g, GruState<P, S>& st) {
+  using V = Vec<P>;
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+    V rs = g.r[0][s], zs = g.z[0][s], nhs = g.nh[0][s];
+    if constexpr (GruGates<P, S>::kSplit == 2) {
+      rs = rs + g.r[1][s];
+      zs = zs + g.z[1][s];
+      nhs = nhs + g.nh[1][s];
     }
     const V rg = logistic(rs), zg = logistic(zs);
-    const V n = tanh(fma(rg, nhs, ni[s]));
+    const V n = tanh(fma(rg, nhs, g.ni[s]));
     st.h[s] = fma(zg, st.h[s] - n, n);
     st.h[s].store(st.h_floats[s]);
   }
 }
 
-/// A two-layer GRU over T frames of S sequences from a zero state, the layers
-/// interleaved frame by frame (layer 1's step t needs layer 0's step t only,
-/// so the core overlaps it with layer 0's step t + 1). Sequence s's frame t
-/// starts at x[s] + t * x_stride. After each frame, `on_output(t, state1)`
-/// sees layer 1's new state (the gating network keeps every frame's; the
-/// recurrent module only the last).
+/// A two-layer GRU over T frames of S sequences from a zero state, software
+/// pipelined: iteration i computes layer 0's step i and layer 1's step i - 1
+/// (which needs layer 0's step i - 1 only), products of both first, so the
+/// core runs the two layers' activation chains side by side instead of one
+/// after the other. Sequence s's frame t starts at x[s] + t * x_stride. After
+/// layer 1's step t, `on_output(t, state1)` sees its new state (the gating
+/// network keeps every frame's; the recurrent module only the last).
 template <int T, int In, int H, int P, int S, typename OnOutput>
 DEIXIS_SIMD_INLINE void gru2_run(const PackedGruLayer<In, H, P>& layer0, const PackedGruLayer<H, H, P>& layer1,
                                  const float* const (&x)[S], int x_stride, OnOutput&& on_output) {
   GruState<P, S> st0, st1;
   st0.reset();
   st1.reset();
-  for (int t = 0; t < T; ++t) {
-    const float* xt[S];
-    const float* h0[S];
-    for (int s = 0; s < S; ++s) {
-      xt[s] = x[s] + t * x_stride;
-      h0[s] = st0.h_floats[s];
-    }
-    gru_step<In, H, P, S>(layer0, xt, st0);
-    gru_step<H, H, P, S>(layer1, h0, st1);
-    on_output(t, st1);
+  GruGates<P, S> g0, g1;
+  const float* h0[S];
+  const float* xt[S];
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+    h0[s] = st0.h_floats[s];
+    xt[s] = x[s];
   }
+  gru_gates<In, H, P, S>(layer0, xt, st0, g0);
+  gru_update(g0, st0);
+  for (int i = 1; i < T; ++i) {
+    DEIXIS_UNROLL for (int s = 0; s < S; ++s) xt[s] = x[s] + i * x_stride;
+    gru_gates<In, H, P, S>(layer0, xt, st0, g0);
+    gru_gates<H, H, P, S>(layer1, h0, st1, g1);  // layer 0's step i - 1, not yet overwritten
+    gru_update(g0, st0);
+    gru_update(g1, st1);
+    on_output(i - 1, st1);
+  }
+  gru_gates<H, H, P, S>(layer1, h0, st1, g1);
+  gru_update(g1, st1);
+  on_output(T - 1, st1);
 }
 
 }  // namespace deixis::DEIXIS_SIMD_NS

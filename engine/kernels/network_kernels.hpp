@@ -22,22 +22,22 @@ inline constexpr int kKernelProducts = kKernelExperts * kKernelHidden;
 /// Softmax of the 6 real lanes of a gating state, the maximum subtracted first.
 DEIXIS_SIMD_INLINE void softmax6(const float* logits, float* gate) {
   float m = logits[0];
-  for (int e = 1; e < kKernelExperts; ++e) m = logits[e] > m ? logits[e] : m;
+  DEIXIS_UNROLL for (int e = 1; e < kKernelExperts; ++e) m = logits[e] > m ? logits[e] : m;
   alignas(32) float ex[8];
   exp(Vec<8>::load(logits) - Vec<8>::set1(m)).store(ex);
   float sum = 0.0f;
-  for (int e = 0; e < kKernelExperts; ++e) sum += ex[e];
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) sum += ex[e];
   const float inv = 1.0f / sum;
-  for (int e = 0; e < kKernelExperts; ++e) gate[e] = ex[e] * inv;
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) gate[e] = ex[e] * inv;
 }
 
 /// S windows' gates: windows[s] is a 16 x 20 window, gates[s] its 6 x 20 gate.
 template <int S>
 inline void gate_windows(const PackedNetwork& net, const float* const (&windows)[S], float* const (&gates)[S]) {
   const float* x[S];
-  for (int s = 0; s < S; ++s) x[s] = windows[s] + kKernelTargetRow;
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) x[s] = windows[s] + kKernelTargetRow;
   gru2_run<kKernelFrames>(net.gating0, net.gating1, x, kKernelRow, [&](int t, const GruState<8, S>& st) {
-    for (int s = 0; s < S; ++s) softmax6(st.h_floats[s], gates[s] + t * kKernelExperts);
+    DEIXIS_UNROLL for (int s = 0; s < S; ++s) softmax6(st.h_floats[s], gates[s] + t * kKernelExperts);
   });
 }
 
@@ -63,13 +63,13 @@ DEIXIS_SIMD_INLINE void motion_net(const PackedNetwork& net, const float* c_and_
   const Vec<kKernelHidden> h[1] = {expert_hidden(net.motion, products, gate)};
   const float* const g[1] = {gate};
   expert_output<1>(net.motion, h, g, out);
-  for (int k = 0; k < kKernelOutputs; ++k) y[k] = out[k];
+  DEIXIS_UNROLL for (int k = 0; k < kKernelOutputs; ++k) y[k] = out[k];
 }
 
 template <int S>
 inline void forward_block(const PackedNetwork& net, const ForwardArgs* a) {
   alignas(64) float z[S][kKernelFrames][kKernelHidden];  // z_user + z_avatar per frame
-  for (int s = 0; s < S; ++s) {
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
     for (int t = 0; t < kKernelFrames; ++t) {
       const float* const g[2] = {a[s].gate_user + t * kKernelExperts, a[s].gate_avatar + t * kKernelExperts};
       const Vec<kKernelHidden> h[2] = {expert_hidden(net.angle, a[s].products_user + t * kKernelProducts, g[0]),
@@ -79,21 +79,21 @@ inline void forward_block(const PackedNetwork& net, const ForwardArgs* a) {
   }
   alignas(64) float c[S][kKernelHidden + 1];
   const float* x[S];
-  for (int s = 0; s < S; ++s) x[s] = z[s][0];
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) x[s] = z[s][0];
   gru2_run<kKernelFrames>(net.recurrent0, net.recurrent1, x, kKernelHidden,
                           [&](int t, const GruState<kKernelHidden, S>& st) {
                             if (t != kKernelFrames - 1) return;
-                            for (int s = 0; s < S; ++s)
-                              for (int k = 0; k < kKernelHidden; ++k) c[s][k] = st.h_floats[s][k];
+                            DEIXIS_UNROLL for (int s = 0; s < S; ++s)
+                              DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) c[s][k] = st.h_floats[s][k];
                           });
-  for (int s = 0; s < S; ++s) {
+  DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
     c[s][kKernelHidden] = a[s].avatar_scale;
     motion_net(net, c[s], a[s].gate_avatar + (kKernelFrames - 1) * kKernelExperts, a[s].y);
   }
 }
 
 inline void forward(const PackedNetwork& net, const ForwardArgs* a, int count) noexcept {
-  constexpr int kBlock = 4;
+  constexpr int kBlock = 2;
   int b = 0;
   for (; b + kBlock <= count; b += kBlock) forward_block<kBlock>(net, a + b);
   for (; b < count; ++b) forward_block<1>(net, a + b);
@@ -105,7 +105,7 @@ inline void angle_products(const PackedNetwork& net, const float* angles, float*
 
 inline void activations(const float* x, int n, float* exp_x, float* logistic_x, float* tanh_x,
                         float* elu_x) noexcept {
-  for (int k = 0; k + 16 <= n; k += 16) {
+  DEIXIS_UNROLL for (int k = 0; k + 16 <= n; k += 16) {
     const Vec<16> v = Vec<16>::load(x + k);
     exp(v).store(exp_x + k);
     logistic(v).store(logistic_x + k);

@@ -38,6 +38,16 @@
 #define DEIXIS_SIMD_INLINE inline
 #endif
 
+// Fully unrolled loops: the kernels' loops run over register arrays (gates,
+// accumulators), which stay in registers only when every index is a constant.
+#if defined(__clang__)
+#define DEIXIS_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define DEIXIS_UNROLL _Pragma("GCC unroll 64")
+#else
+#define DEIXIS_UNROLL
+#endif
+
 namespace deixis::DEIXIS_SIMD_NS {
 
 /// The instruction set this namespace was compiled for.
@@ -154,15 +164,15 @@ struct Vec {
 
   static DEIXIS_SIMD_INLINE Vec load(const float* p) {
     Vec o;
-    for (int k = 0; k < R; ++k) o.r[k] = Reg<L>::load(p + k * L);
+    DEIXIS_UNROLL for (int k = 0; k < R; ++k) o.r[k] = Reg<L>::load(p + k * L);
     return o;
   }
   DEIXIS_SIMD_INLINE void store(float* p) const {
-    for (int k = 0; k < R; ++k) r[k].store(p + k * L);
+    DEIXIS_UNROLL for (int k = 0; k < R; ++k) r[k].store(p + k * L);
   }
   static DEIXIS_SIMD_INLINE Vec set1(float x) {
     Vec o;
-    for (int k = 0; k < R; ++k) o.r[k] = Reg<L>::set1(x);
+    DEIXIS_UNROLL for (int k = 0; k < R; ++k) o.r[k] = Reg<L>::set1(x);
     return o;
   }
   static DEIXIS_SIMD_INLINE Vec zero() { return set1(0.0f); }
@@ -172,7 +182,7 @@ struct Vec {
   template <int N>                                                   \
   DEIXIS_SIMD_INLINE Vec<N> operator OP(Vec<N> a, Vec<N> b) {        \
     Vec<N> o;                                                        \
-    for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = a.r[k] OP b.r[k];   \
+    DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = a.r[k] OP b.r[k];   \
     return o;                                                        \
   }
 DEIXIS_VEC_BINARY(+)
@@ -184,24 +194,24 @@ DEIXIS_VEC_BINARY(/)
 template <int N>
 DEIXIS_SIMD_INLINE Vec<N> fma(Vec<N> a, Vec<N> b, Vec<N> c) {
   Vec<N> o;
-  for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = fma(a.r[k], b.r[k], c.r[k]);
+  DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = fma(a.r[k], b.r[k], c.r[k]);
   return o;
 }
 template <int N>
 DEIXIS_SIMD_INLINE Vec<N> max(Vec<N> a, Vec<N> b) {
   Vec<N> o;
-  for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = max(a.r[k], b.r[k]);
+  DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = max(a.r[k], b.r[k]);
   return o;
 }
 template <int N>
 DEIXIS_SIMD_INLINE Vec<N> min(Vec<N> a, Vec<N> b) {
   Vec<N> o;
-  for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = min(a.r[k], b.r[k]);
+  DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = min(a.r[k], b.r[k]);
   return o;
 }
 template <int N>
 DEIXIS_SIMD_INLINE void round_pow2(Vec<N> y, Vec<N>& n, Vec<N>& pow2n) {
-  for (int k = 0; k < Vec<N>::R; ++k) round_pow2(y.r[k], n.r[k], pow2n.r[k]);
+  DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) round_pow2(y.r[k], n.r[k], pow2n.r[k]);
 }
 
 }  // namespace deixis::DEIXIS_SIMD_NS

@@ -4,7 +4,7 @@
 // exp(x): x is clamped to [-87.3, 88.3] (so 2^n stays a normal float), then
 // split as x = n ln2 + r with n = round(x / ln2) and |r| <= ln2 / 2, r taken
 // in two parts (ln2 = C1 + C2, C1 exact in 9 bits) so n C1 is exact;
-// exp(r) = 1 + r + r^2 P(r), P the degree-5 minimax polynomial of
+// exp(r) = 1 + r + r^2 P(r), P the degree-5 polynomial fit of
 // (exp(r) - 1 - r) / r^2 (Cephes' expf coefficients); exp(x) = 2^n exp(r),
 // 2^n built in the exponent bits. Relative error <= 2 ulp on the clamped
 // range (tests/engine/vec_math_test.cpp measures it against double).
@@ -27,13 +27,15 @@ DEIXIS_SIMD_INLINE Vec<N> exp(Vec<N> x) {
   round_pow2(x * V::set1(1.44269504088896341f), n, pow2n);
   V r = fma(n, V::set1(-0.693359375f), x);
   r = fma(n, V::set1(2.12194440e-4f), r);
-  V p = V::set1(1.9875691500e-4f);
-  p = fma(p, r, V::set1(1.3981999507e-3f));
-  p = fma(p, r, V::set1(8.3334519073e-3f));
-  p = fma(p, r, V::set1(4.1665795894e-2f));
-  p = fma(p, r, V::set1(1.6666665459e-1f));
-  p = fma(p, r, V::set1(5.0000001201e-1f));
-  const V e = fma(p, r * r, r + V::set1(1.0f));
+  // P(r) by Estrin's scheme (three pairs, then r^2 and r^4): a shorter
+  // dependency chain than Horner's, the same polynomial.
+  const V r2 = r * r;
+  const V p01 = fma(V::set1(1.6666665459e-1f), r, V::set1(5.0000001201e-1f));
+  const V p23 = fma(V::set1(8.3334519073e-3f), r, V::set1(4.1665795894e-2f));
+  const V p45 = fma(V::set1(1.9875691500e-4f), r, V::set1(1.3981999507e-3f));
+  const V r4 = r2 * r2;
+  const V p = fma(r4, p45, fma(r2, p23, p01));
+  const V e = fma(p, r2, r + V::set1(1.0f));
   return e * pow2n;
 }
 
