@@ -90,7 +90,7 @@ const loaded = { session: null, output: null, bvh: null, userRoom: null, avatarR
 const play = { on: false, speed: 1, t0: 0, f0: 0 };
 let errors = [];
 // The 3D view's resolution while playing (device pixels; full resolution when paused).
-const PLAYBACK_PIXELS = 200000;
+let PLAYBACK_PIXELS = 200000;
 
 function showErrors(list) {
   errors = list;
@@ -420,6 +420,7 @@ function start() {
     setOrbit: (k, p, t, fov) => { stage.setOrbit(k, p, t, fov); stage.render(); },
     viewport: (k) => { const v = stage.viewport(k), r = stage.renderer.domElement.getBoundingClientRect(); return v && { x: r.left + v.x, y: r.top + v.y, w: v.w, h: v.h }; },
     render: () => stage.render(),
+    set playbackPixels(n) { PLAYBACK_PIXELS = n; },
     recordFrameTimes: (on) => { frameTimes.recording = on; if (on) { frameTimes.intervals = []; frameTimes.last = 0; } return frameTimes.intervals.slice(); },
   };
   performance.mark('deixis-ready');
