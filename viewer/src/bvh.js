@@ -4,6 +4,7 @@
 // world = parent world * (offset, local rotation). End Sites are joints too
 // (the head top, the index fingertip) so they can be drawn and checked.
 import { InputError } from './errors.js';
+import { plainDecimal } from './numbers.js';
 
 const DEG = Math.PI / 180;
 
@@ -82,14 +83,26 @@ export function parseBvh(text, file) {
     if (line === undefined || line.trim() === '') {
       throw new InputError(file, `line ${n}`, `truncated: ${f} of ${frames} frames present`);
     }
+    // Values separated by single spaces (the writer's form) are read in place; anything else is split.
+    let k = 0, at = 0;
+    const end = line.length - (line.endsWith('\r') ? 1 : 0);
+    for (; k < channelCount && at <= end; ++k) {
+      let next = line.indexOf(' ', at);
+      if (next < 0 || next > end) next = end;
+      const v = plainDecimal(line, at, next);
+      if (v === undefined) break;
+      motion[f * channelCount + k] = v;
+      at = next + 1;
+    }
+    if (k === channelCount && at > end) continue;
     const vals = line.trim().split(/\s+/);
     if (vals.length !== channelCount) {
       throw new InputError(file, `line ${n}`, `${vals.length} values, the hierarchy has ${channelCount} channels${vals.length < channelCount ? ' (truncated)' : ''}`);
     }
-    for (let k = 0; k < channelCount; ++k) {
-      const v = Number(vals[k]);
-      if (!Number.isFinite(v)) throw new InputError(file, `line ${n}, value ${k + 1}`, `'${vals[k].slice(0, 30)}' is not a finite number`);
-      motion[f * channelCount + k] = v;
+    for (let j = 0; j < channelCount; ++j) {
+      const v = Number(vals[j]);
+      if (!Number.isFinite(v)) throw new InputError(file, `line ${n}, value ${j + 1}`, `'${vals[j].slice(0, 30)}' is not a finite number`);
+      motion[f * channelCount + j] = v;
     }
   }
   return { joints, frames, frameTime, motion, channelCount };

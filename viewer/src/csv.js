@@ -5,6 +5,7 @@
 // parsed strictly: an empty field, a non-number or a NaN is an error naming
 // file, line and column, as the CLI does.
 import { InputError } from './errors.js';
+import { plainDecimal } from './numbers.js';
 
 const pose7 = (p) => [`${p}_px`, `${p}_py`, `${p}_pz`, `${p}_qx`, `${p}_qy`, `${p}_qz`, `${p}_qw`];
 const xyz = (p) => [`${p}_x`, `${p}_y`, `${p}_z`];
@@ -57,25 +58,38 @@ export function parseCsv(text, file, required) {
   const textCols = textNames.map((n) => index.get(n));
   const textOut = textNames.map(() => new Array(rows));
   const width = header.length;
+  // Field starts of one line, reused: only the wanted fields become strings.
+  const starts = new Int32Array(width + 1);
+  const wanted = cols.map((c, k) => [c, k]).sort((x, y) => x[0] - y[0]);
   for (let r = 0; r < rows; ++r) {
     const line = lines[r + 1];
-    const fields = line.split(',');
     const lineNo = r + 2;
-    if (fields.length !== width) {
-      const what = fields.length < width ? 'truncated' : 'too long';
-      throw new InputError(file, `line ${lineNo}`,
-        `${what}: ${fields.length} field${fields.length === 1 ? '' : 's'}, the header has ${width}`);
+    let count = 1;
+    starts[0] = 0;
+    for (let at = line.indexOf(','); at >= 0; at = line.indexOf(',', at + 1)) {
+      if (count < width) starts[count] = at + 1;
+      ++count;
     }
-    for (let k = 0; k < cols.length; ++k) {
-      const s = fields[cols[k]];
-      const v = s.trim() === '' ? NaN : Number(s);
-      if (!Number.isFinite(v)) {
-        throw new InputError(file, `line ${lineNo}, column ${cols[k] + 1} (${numeric[k]})`,
+    if (count !== width) {
+      const what = count < width ? 'truncated' : 'too long';
+      throw new InputError(file, `line ${lineNo}`,
+        `${what}: ${count} field${count === 1 ? '' : 's'}, the header has ${width}`);
+    }
+    starts[width] = line.length + 1;
+    for (let w = 0; w < wanted.length; ++w) {
+      const c = wanted[w][0], k = wanted[w][1];
+      let v = plainDecimal(line, starts[c], starts[c + 1] - 1);
+      if (v !== undefined) { out[k][r] = v; continue; }
+      const s = line.substring(starts[c], starts[c + 1] - 1);
+      v = Number(s);
+      // Number('') and Number('  ') are 0: an empty field is refused by name.
+      if (!Number.isFinite(v) || s.trim() === '') {
+        throw new InputError(file, `line ${lineNo}, column ${c + 1} (${numeric[k]})`,
           s.trim() === '' ? 'empty field' : `'${s.slice(0, 40)}' is not a finite number`);
       }
       out[k][r] = v;
     }
-    for (let k = 0; k < textCols.length; ++k) textOut[k][r] = fields[textCols[k]].trim();
+    for (let k = 0; k < textCols.length; ++k) textOut[k][r] = line.substring(starts[textCols[k]], starts[textCols[k] + 1] - 1).trim();
   }
   const columns = {};
   numeric.forEach((n, k) => { columns[n] = out[k]; });
