@@ -2,6 +2,15 @@
 # chromium through playwright-core; skipped with 77 when either is missing).
 deixis_add_test(viewer_report_test SOURCES report_test.cpp LIBS deixis_viewer_report nlohmann_json::nlohmann_json)
 
+# The readers and measures of the viewer in node, no browser (analytic cases).
+find_program(DEIXIS_TEST_NODE NAMES node nodejs)
+if(DEIXIS_TEST_NODE)
+  add_test(NAME viewer_units_test COMMAND ${DEIXIS_TEST_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/units_test.mjs)
+else()
+  add_test(NAME viewer_units_test COMMAND sh -c "echo 'skipped: node not found'; exit 77")
+endif()
+set_tests_properties(viewer_units_test PROPERTIES SKIP_RETURN_CODE 77)
+
 find_program(DEIXIS_CHROMIUM NAMES chromium chromium-browser)
 if(NOT DEIXIS_CHROMIUM)
   set(DEIXIS_CHROMIUM /usr/bin/chromium)
