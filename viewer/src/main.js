@@ -141,7 +141,7 @@ function labelStage() {
   const v = stage.views;
   const mode = (k) => (v[k].mode === 'eyes' ? 'from the head' : 'orbit: drag to turn, wheel to zoom');
   v.user.label.textContent = `user's room (${mode('user')})`;
-  v.avatar.label.textContent = stage.layout === 'overlay' ? `both rooms overlaid, the avatar's camera (${mode('avatar')})` : `avatar's room (${mode('avatar')})`;
+  v.avatar.label.textContent = stage.layout === 'overlay' ? `both rooms overlaid on the avatar's root frame, the user's target outlined (${mode('avatar')})` : `avatar's room (${mode('avatar')})`;
 }
 
 function setData(d, keepView = false) {
@@ -169,6 +169,12 @@ function setData(d, keepView = false) {
   else if (d.session) place('user', d.userRootOrigin, d.userYawDeg);
   if (keepView) { /* likewise */ } else if (d.output) { const c = d.output.columns; place('avatar', [c.head_px[0], c.head_py[0], c.head_pz[0]], d.avatarYawDeg); }
   else if (d.session) place('avatar', [0, d.userRootOrigin[1], 0], d.avatarYawDeg);
+  if (d.session) {
+    // Overlaid: the user's root (their first head position, or their room's placement) onto the avatar's.
+    const ar = d.avatarRoom ? d.avatarRoom.placement.position : d.output ? [d.output.columns.head_px[0], d.output.columns.head_py[0], d.output.columns.head_pz[0]] : [0, 0, 0];
+    const ur = d.userRoom ? d.userRoom.placement.position : d.userRootOrigin;
+    stage.setOverlayAlignment(ur, d.userYawDeg, ar, d.avatarYawDeg);
+  }
   const cs = d.completionFrames;
   plots[0].setData(d.avatar ? d.avatar.he : null, d.time, cs);
   plots[1].setData(d.avatar ? d.avatar.ve : null, d.time, cs);

@@ -4,7 +4,7 @@
 // Materials are unlit and flat, so a colour on screen is the role's colour.
 import {
   BoxGeometry, Color, ConeGeometry, CylinderGeometry, EdgesGeometry, GridHelper, Group, LineBasicMaterial,
-  LineSegments, Mesh, MeshBasicMaterial, OctahedronGeometry, PerspectiveCamera, Quaternion, Scene, SphereGeometry,
+  LineSegments, Matrix4, Mesh, MeshBasicMaterial, OctahedronGeometry, PerspectiveCamera, Quaternion, Scene, SphereGeometry,
   Vector3, WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
@@ -241,6 +241,19 @@ export class Stage {
     v.camera.position.add(tmpA.set(0, 0, -0.12).applyQuaternion(v.camera.quaternion));
   }
 
+  /// Overlaid, the user's room is moved so that the user's root frame lies on
+  /// the avatar's (origins in model coordinates, yaws in degrees): the two
+  /// people are compared in one root frame.
+  setOverlayAlignment(userOrigin, userYawDeg, avatarOrigin, avatarYawDeg) {
+    const m = new Matrix4(), r = new Matrix4();
+    // In three.js's frame a model yaw of theta is a turn of -theta about +y.
+    m.makeTranslation(avatarOrigin[0], avatarOrigin[1], -avatarOrigin[2]);
+    m.multiply(r.makeRotationY((-(avatarYawDeg - userYawDeg) * Math.PI) / 180));
+    m.multiply(r.makeTranslation(-userOrigin[0], -userOrigin[1], userOrigin[2]));
+    this.overlayMatrix = m;
+    this.dirty = true;
+  }
+
   /// The room objects' labels (HTML, over the canvas) at their boxes' projected centres.
   placeTags(v, vp, rooms) {
     const holders = rooms.flatMap((r) => r.objects.children);
@@ -248,7 +261,7 @@ export class Stage {
     [...v.tags.children].forEach((tag, i) => {
       const o = holders[i];
       if (!o) { tag.hidden = true; return; }
-      tmpA.copy(o.position).project(v.camera);
+      o.getWorldPosition(tmpA).project(v.camera);
       tag.hidden = tmpA.z > 1 || Math.abs(tmpA.x) > 1 || Math.abs(tmpA.y) > 1;
       if (tag.textContent !== o.userData.label) tag.textContent = o.userData.label;
       tag.style.transform = `translate(${((tmpA.x + 1) / 2) * vp.w}px, ${((1 - tmpA.y) / 2) * vp.h}px)`;
@@ -276,8 +289,12 @@ export class Stage {
         const bg = u.scene.background;
         u.scene.background = null;
         u.floor.visible = false;
+        if (this.overlayMatrix) { u.scene.matrixAutoUpdate = false; u.scene.matrix.copy(this.overlayMatrix); u.scene.updateMatrixWorld(true); }
         R.autoClear = false;
         R.render(u.scene, v.camera);
+        u.scene.matrix.identity();
+        u.scene.matrixAutoUpdate = true;
+        u.scene.updateMatrixWorld(true);
         u.scene.background = bg;
         u.floor.visible = true;
         R.autoClear = true;
