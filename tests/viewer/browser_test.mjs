@@ -255,6 +255,48 @@ try {
   await close();
 }
 
+// ---- by URL (a loopback HTTP server started here) and by drag-and-drop
+{
+  const files = { '/session.csv': session, '/avatar.csv': outputCsv, '/avatar.bvh': bvhFile, '/viewer.js': a['viewer-js'] };
+  const server = http.createServer((req, res) => {
+    const u = new URL(req.url, 'http://127.0.0.1');
+    if (u.pathname === '/') { res.writeHead(200, { 'content-type': 'text/html' }); res.end('<!doctype html><meta charset="utf-8"><title>url</title><body><script src="/viewer.js"></script>'); return; }
+    const f = files[u.pathname];
+    if (!f) { res.writeHead(404); res.end('not here'); return; }
+    res.writeHead(200); res.end(readFileSync(f));
+  });
+  await new Promise((r) => server.listen(0, '127.0.0.1', r));
+  const stopBy = setTimeout(() => server.close(), 20000);  // stops by itself
+  const base = `http://127.0.0.1:${server.address().port}`;
+  const { page, log, close } = await openBrowser(a);
+  try {
+    await page.goto(`${base}/?session=/session.csv&output=/avatar.csv&bvh=/avatar.bvh&frame=${cs0}`);
+    await page.waitForFunction((k) => window.deixisViewer && window.deixisViewer.rows === k && window.deixisViewer.frame > 0, n, { timeout: 10000 });
+    T.ok((await page.evaluate(() => window.deixisViewer.frame)) === cs0, `files by URL load, and ?frame=${cs0} opens there`);
+    await page.goto(`${base}/?session=/session.csv&output=/missing.csv`);
+    await page.waitForSelector('#error:not([hidden])', { timeout: 10000 });
+    T.ok((await page.locator('#error').textContent()).includes('/missing.csv: could not be fetched: HTTP 404'), 'a URL that fails is named, with its HTTP status');
+    // Drag-and-drop: a drop event carrying the three files.
+    await page.goto(`${base}/`);
+    await page.waitForFunction(() => window.deixisViewer);
+    const texts = [['demo-session.csv', readFileSync(session, 'utf8')], ['demo-avatar.csv', readFileSync(outputCsv, 'utf8')], ['demo-avatar.bvh', readFileSync(bvhFile, 'utf8')]];
+    await page.evaluate((list) => {
+      const dt = new DataTransfer();
+      for (const [name, text] of list) dt.items.add(new File([text], name));
+      window.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+      window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, texts);
+    await page.waitForFunction((k) => window.deixisViewer.rows === k, n, { timeout: 10000 });
+    T.ok(await page.isHidden('#drop'), `dropped files load (${n} frames) and the drop overlay goes away`);
+    T.ok(log.errors.filter((e) => !e.includes('404')).length === 0, 'no console error but the 404 asked for', log.errors.join(' | '));
+    T.ok(log.requests.length === 0, 'no request beyond the loopback server', log.requests.join(' '));
+  } finally {
+    await close();
+    clearTimeout(stopBy);
+    server.close();
+  }
+}
+
 // ---- a live stream: a WebSocket server on loopback sends the demo's first 90 frames
 {
   const frames = 90;

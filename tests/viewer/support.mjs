@@ -34,13 +34,14 @@ export async function openBrowser(a, viewport = { width: 1280, height: 860 }) {
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: a.chromium, headless: true, args: CHROMIUM_FLAGS, viewport, deviceScaleFactor: 1, timeout: 30000,
   });
-  const log = { errors: [], requests: [] };
+  const log = { errors: [], requests: [], loopback: [] };
   context.on('page', (p) => watch(p, log));
   const page = context.pages()[0] || await context.newPage();
   watch(page, log);
   await context.route('**/*', (route) => {
     const url = route.request().url();
     if (url.startsWith('file:') || url.startsWith('data:') || url.startsWith('blob:')) return route.continue();
+    if (url.startsWith('http://127.0.0.1:')) { log.loopback.push(url); return route.continue(); }  // the tests' own servers
     log.requests.push(url);
     return route.abort();
   });
