@@ -1,6 +1,19 @@
+# Builds for other architectures (issue 17).
+
+# What one avatar costs here: object sizes, heap, resident memory, and the
+# frames an instruction counter measures (tests/aarch64/measure.sh). Built in
+# cross builds and wherever the benchmarks are, so that x86-64 and aarch64
+# figures come from the same program.
+if(CMAKE_CROSSCOMPILING OR DEIXIS_BUILD_BENCH)
+  add_executable(avatar_footprint avatar_footprint.cpp)
+  target_link_libraries(avatar_footprint PRIVATE deixis_warnings deixis::engine deixis::weights deixis::ik)
+  target_include_directories(avatar_footprint PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(avatar_footprint PRIVATE DEIXIS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # Cross builds (cmake/toolchain-aarch64-linux-gnu.cmake): whole sessions
 # retargeted by this build, through the emulator, agree with the host's own
-# build of `deixis` (issue 17). tests/run_aarch64.sh sets DEIXIS_HOST_CLI.
+# build of `deixis`. tests/run_aarch64.sh sets DEIXIS_HOST_CLI.
 if(NOT CMAKE_CROSSCOMPILING)
   return()
 endif()
