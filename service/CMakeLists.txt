@@ -4,9 +4,18 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ENET REQUIRED IMPORTED_TARGET libenet)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 
-set(DEIXIS_LINK_SOURCES link/seal.cpp link/packets.cpp link/udp_socket.cpp link/enet_pool.cpp link/link.cpp)
+set(DEIXIS_LINK_SOURCES link/seal.cpp link/packets.cpp link/udp_socket.cpp link/enet_pool.cpp link/link.cpp link/room_packet.cpp)
 add_library(deixis_link STATIC ${DEIXIS_LINK_SOURCES})
 add_library(deixis::link ALIAS deixis_link)
 target_include_directories(deixis_link PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_features(deixis_link PUBLIC cxx_std_17)
-target_link_libraries(deixis_link PUBLIC Eigen3::Eigen deixis::io PRIVATE deixis_warnings PkgConfig::ENET PkgConfig::SODIUM)
+target_link_libraries(deixis_link PUBLIC Eigen3::Eigen deixis::io deixis::scene PRIVATE deixis_warnings PkgConfig::ENET PkgConfig::SODIUM)
+
+# The daemon's parts as a library (tests and fuzzers link it), and deixisd.
+add_library(deixis_service STATIC daemon/config.cpp daemon/pose_packet.cpp daemon/render_packet.cpp
+            daemon/websocket.cpp daemon/daemon.cpp)
+target_link_libraries(deixis_service PUBLIC deixis_link deixis::engine deixis::weights deixis::ik deixis::scene
+                      nlohmann_json::nlohmann_json PRIVATE deixis_warnings PkgConfig::SODIUM)
+add_executable(deixisd deixisd.cpp)
+target_link_libraries(deixisd PRIVATE deixis_service deixis_warnings)
+install(TARGETS deixisd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

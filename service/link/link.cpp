@@ -336,7 +336,9 @@ void Link::poll(LinkHandler& handler, std::uint64_t now_ms) noexcept {
 bool Link::send(int peer, std::uint8_t channel, const std::uint8_t* data, std::size_t size) noexcept {
   if (!connected(peer)) return false;
   Peer& p = peers_[std::size_t(peer)];
-  const enet_uint32 flags = channel == 0 ? 0 : ENET_PACKET_FLAG_RELIABLE;
+  // Motion: unsequenced, so that a frame overtaken by the next still arrives and
+  // the receiver's playback buffer puts it in its place; the rest reliable, in order.
+  const enet_uint32 flags = channel == 0 ? ENET_PACKET_FLAG_UNSEQUENCED : ENET_PACKET_FLAG_RELIABLE;
   ENetPacket* packet = enet_packet_create(data, size, flags);
   if (!packet) return false;
   if (enet_peer_send(p.enet, channel, packet) != 0) {

@@ -84,10 +84,7 @@ bool decode_hello(const std::uint8_t* data, std::size_t size, Hello& out) noexce
   return true;
 }
 
-std::size_t encode_motion(const AvatarFrame& f, std::uint64_t sequence, std::uint64_t time_us, std::uint8_t* out,
-                          std::size_t capacity) noexcept {
-  if (capacity < kPacketHeaderBytes || f.joint_count > kMaxAvatarJoints) return 0;
-  ByteWriter w(out + kPacketHeaderBytes, capacity - kPacketHeaderBytes);
+void write_avatar_payload(ByteWriter& w, const AvatarFrame& f) noexcept {
   w.u32(f.user_site);
   w.u64(f.frame);
   w.f64(f.sample_time_s);
@@ -104,16 +101,20 @@ std::size_t encode_motion(const AvatarFrame& f, std::uint64_t sequence, std::uin
   w.quat(f.root_world.rotation);
   w.vec3(f.ik_tip_world);
   w.vec3(f.ik_head_world);
-  for (int j = 0; j < f.joint_count; ++j) w.quat(f.joint_local[std::size_t(j)]);
+  for (int j = 0; j < f.joint_count && j < kMaxAvatarJoints; ++j) w.quat(f.joint_local[std::size_t(j)]);
+}
+
+std::size_t encode_motion(const AvatarFrame& f, std::uint64_t sequence, std::uint64_t time_us, std::uint8_t* out,
+                          std::size_t capacity) noexcept {
+  if (capacity < kPacketHeaderBytes || f.joint_count > kMaxAvatarJoints) return 0;
+  ByteWriter w(out + kPacketHeaderBytes, capacity - kPacketHeaderBytes);
+  write_avatar_payload(w, f);
   if (!w.ok) return 0;
   write_packet_header(PacketType::motion, w.size, sequence, time_us, out);
   return kPacketHeaderBytes + w.size;
 }
 
-bool decode_motion(const std::uint8_t* data, std::size_t size, AvatarFrame& out) noexcept {
-  PacketHeader ph;
-  if (!decode_header(data, size, ph) || ph.type != PacketType::motion) return false;
-  ByteReader r(data + kPacketHeaderBytes, ph.payload_bytes);
+bool read_avatar_payload(ByteReader& r, AvatarFrame& out) noexcept {
   AvatarFrame f;
   f.user_site = r.u32();
   f.frame = r.u64();
@@ -136,10 +137,20 @@ bool decode_motion(const std::uint8_t* data, std::size_t size, AvatarFrame& out)
     f.joint_local[std::size_t(j)] = r.quat();
     if (!unit_quaternion(f.joint_local[std::size_t(j)])) return false;
   }
-  if (!r.ok || r.remaining() != 0) return false;
+  if (!r.ok) return false;
   if (!std::isfinite(f.sample_time_s) || !std::isfinite(f.source_time_s)) return false;
   if (!pose_ok(f.head_world) || !pose_ok(f.hand_world) || !pose_ok(f.root_world)) return false;
   if (!position_ok(f.tip_world) || !position_ok(f.ik_tip_world) || !position_ok(f.ik_head_world)) return false;
+  out = f;
+  return true;
+}
+
+bool decode_motion(const std::uint8_t* data, std::size_t size, AvatarFrame& out) noexcept {
+  PacketHeader ph;
+  if (!decode_header(data, size, ph) || ph.type != PacketType::motion) return false;
+  ByteReader r(data + kPacketHeaderBytes, ph.payload_bytes);
+  AvatarFrame f;
+  if (!read_avatar_payload(r, f) || r.remaining() != 0) return false;
   out = f;
   return true;
 }

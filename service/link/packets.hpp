@@ -75,6 +75,12 @@ bool decode_header(const std::uint8_t* data, std::size_t size, PacketHeader& h) 
 bool decode_hello(const std::uint8_t* data, std::size_t size, Hello& out) noexcept;
 bool decode_motion(const std::uint8_t* data, std::size_t size, AvatarFrame& out) noexcept;
 
+struct ByteWriter;
+struct ByteReader;
+/// The avatar frame's bytes, shared by the motion packet and the renderer output.
+void write_avatar_payload(ByteWriter& w, const AvatarFrame& f) noexcept;
+bool read_avatar_payload(ByteReader& r, AvatarFrame& out) noexcept;
+
 /// Helpers shared with the room packet.
 void write_packet_header(PacketType type, std::size_t payload, std::uint64_t sequence, std::uint64_t time_us,
                          std::uint8_t* out) noexcept;
