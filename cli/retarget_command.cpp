@@ -8,22 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "../engine/retargeter.hpp"
-#include "../features/root_frame.hpp"
 #include "../ik/bvh_writer.hpp"
-#include "../ik/default_skeleton.hpp"
-#include "../ik/effectors.hpp"
 #include "../ik/skeleton_json.hpp"
-#include "../ik/solver.hpp"
-#include "../features/scale.hpp"
-#include "../weights/default_model.hpp"
 #include "../io/file_io.hpp"
-#include "../weights/load.hpp"
+#include "../pipeline/avatar.hpp"
+#include "../pipeline/network_frame.hpp"
 #include "session_csv.hpp"
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 void print_usage(std::FILE* out) {
   std::fprintf(out,
@@ -55,7 +47,7 @@ int fail(const std::string& message) {
   return 2;
 }
 
-bool parse_root(const std::string& text, deixis::RootFrame& root) {
+bool parse_root(const std::string& text, deixis::RootPlacement& root) {
   double v[4];
   std::size_t start = 0;
   for (int k = 0; k < 4; ++k) {
@@ -66,8 +58,8 @@ bool parse_root(const std::string& text, deixis::RootFrame& root) {
       return false;
     start = comma + 1;
   }
-  root.origin_world = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
-  root.yaw = float(v[3] * kPi / 180.0);
+  root.position = Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
+  root.yaw_deg = float(v[3]);
   return true;
 }
 
@@ -89,7 +81,7 @@ void append_number(std::string& s, double v) {
 int run_retarget(int argc, char** argv) {
   std::string weights_path, out_path, session_path, skeleton_path, bvh_path;
   deixis::ik::BvhOptions bvh_options;
-  deixis::ik::Algorithm ik_algorithm = deixis::ik::Algorithm::ccd;  // the more robust of the two (ik/README.md)
+  deixis::IkSolver ik_solver = deixis::IkSolver::ccd;  // the more robust of the two (ik/README.md)
   std::string user_root_text, avatar_root_text = "0,0,0,0";
   float user_height = deixis::kTrainingHeightMetres, avatar_height = -1.0f;
   deixis::ActionMode mode = deixis::ActionMode::automatic;
@@ -120,8 +112,8 @@ int run_retarget(int argc, char** argv) {
       else return fail("--bvh-axes: '" + v + "' is neither model nor right-handed");
     } else if (a == "--ik") {
       if (!value(v)) return fail("--ik needs fabrik or ccd");
-      if (v == "fabrik") ik_algorithm = deixis::ik::Algorithm::fabrik;
-      else if (v == "ccd") ik_algorithm = deixis::ik::Algorithm::ccd;
+      if (v == "fabrik") ik_solver = deixis::IkSolver::fabrik;
+      else if (v == "ccd") ik_solver = deixis::IkSolver::ccd;
       else return fail("--ik '" + v + "': use fabrik or ccd");
     } else if (a == "--user-height") {
       if (!value(v) || !parse_height(v, user_height)) return fail("--user-height needs metres between 0.5 and 2.5");
@@ -156,82 +148,94 @@ int run_retarget(int argc, char** argv) {
   }
   if (avatar_height < 0.0f) avatar_height = user_height;
 
-  const deixis::weights::LoadResult loaded =
-      weights_path.empty() ? deixis::weights::load_default_model() : deixis::weights::load_weights_file(weights_path);
-  if (!loaded) return fail(loaded.error);
+  deixis::Result<std::shared_ptr<const deixis::ModelWeights>> model;
+  if (weights_path.empty()) {
+    model.value = deixis::default_model();
+    if (!model.value) return fail("this build has no built-in weights; pass --weights FILE");
+  } else {
+    model = deixis::load_model_file(weights_path);
+    if (!model) return fail(model.status.message());
+  }
 
   std::vector<deixis::cli::SessionFrame> frames;
   std::string error;
   if (!deixis::cli::read_session_csv(session_path, frames, error)) return fail(error);
 
-  deixis::RetargeterConfig config;
-  if (user_root_text.empty()) {
-    config.user_root_world = deixis::calibrate_root(frames.front().user.head_position, frames.front().user.head_rotation);
-  } else if (!parse_root(user_root_text, config.user_root_world)) {
+  deixis::AvatarSettings settings;  // the session is in the model's convention
+  settings.user_height_m = user_height;
+  settings.avatar_height_m = avatar_height;
+  settings.user_hand = hand;
+  settings.mode = mode;
+  settings.ik_solver = ik_solver;
+  settings.calibrate_user_root = user_root_text.empty();  // the first frame's head position and heading
+  if (!settings.calibrate_user_root && !parse_root(user_root_text, settings.user_root))
     return fail("--user-root '" + user_root_text + "': expected x,y,z,yaw_deg");
-  }
-  if (!parse_root(avatar_root_text, config.avatar_root_world))
+  if (!parse_root(avatar_root_text, settings.avatar_root))
     return fail("--avatar-root '" + avatar_root_text + "': expected x,y,z,yaw_deg");
-  config.user_scale = deixis::scale_from_height(user_height);
-  config.avatar_scale = deixis::scale_from_height(avatar_height);
-  config.mode = mode;
-  config.user_hand = hand;
-  const char* why = nullptr;
-  if (!config.validate(&why)) return fail(std::string("the options give an impossible setup: ") + why);
-  auto retargeter = std::make_unique<deixis::Retargeter>(loaded.model, config);
-
-  // The avatar's upper body: a skeleton (its pointing hand follows the user's)
-  // solved each frame from the network's end effectors, in the avatar's room.
-  auto skeleton = std::make_unique<deixis::ik::Skeleton>();
-  if (skeleton_path.empty()) {
-    *skeleton = deixis::ik::default_skeleton(
-        avatar_height, hand == deixis::Hand::left ? deixis::Hand::left : deixis::Hand::right);
-  } else if (!deixis::ik::load_skeleton_json(skeleton_path, *skeleton, error)) {
-    return fail(error);
+  std::unique_ptr<deixis::ik::Skeleton> skeleton;
+  if (!skeleton_path.empty()) {
+    skeleton = std::make_unique<deixis::ik::Skeleton>();
+    if (!deixis::ik::load_skeleton_json(skeleton_path, *skeleton, error)) return fail(error);
   }
-  auto pose = std::make_unique<deixis::ik::SkeletonPose>();
-  deixis::ik::IkJob job;
-  job.skeleton = skeleton.get();
-  job.root = config.avatar_root_world;
-  job.settings.algorithm = ik_algorithm;
-  job.warm_start = pose.get();
-  job.output = pose.get();
+  auto created = deixis::Avatar::create(model.value, settings, skeleton.get());
+  if (!created) return fail("the options give an impossible setup: " + created.status.message());
+  deixis::Avatar& avatar = *created.value;
+  // The avatar's skeleton as the IK solves it (the built-in one at the
+  // avatar's height, pointing with the user's hand, unless --skeleton).
+  const deixis::ik::Skeleton& solved = avatar.skeleton();
+
   std::vector<deixis::ik::SkeletonPose> bvh_frames;
   if (!bvh_path.empty()) bvh_frames.reserve(frames.size());
-
   std::string out = "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,"
                     "hand_px,hand_py,hand_pz,hand_qx,hand_qy,hand_qz,hand_qw,tip_px,tip_py,tip_pz";
   for (int k = 0; k < deixis::kOutputs; ++k) out += ",y" + std::to_string(k);
   out += ",ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz\n";
+  std::uint64_t written = 0, last_serial = 0;
   for (const auto& f : frames) {
-    // The reader has refused non-finite values already, so every step runs.
-    retargeter->step(f.user, f.user_target_world, f.avatar_target_world);
-    const deixis::AvatarEffectors& e = retargeter->effectors();
-    why = nullptr;
-    job.effectors = e.root;
-    if (!job.Validate(&why) || !job.Run())
-      return fail(session_path + ": frame " + std::to_string(f.frame) + ": IK could not pose the avatar (" +
-                  (why ? why : "degenerate network output") + ")");
-    if (!bvh_path.empty()) bvh_frames.push_back(*pose);
-    out += std::to_string(f.frame);
-    append_number(out, f.time);
-    const auto write_pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
-      for (int k = 0; k < 3; ++k) append_number(out, p(k));
-      append_number(out, q.x());
-      append_number(out, q.y());
-      append_number(out, q.z());
-      append_number(out, q.w());
-    };
-    write_pose(e.head_position_world, e.head_rotation_world);
-    write_pose(e.hand_position_world, e.hand_rotation_world);
-    for (int k = 0; k < 3; ++k) append_number(out, e.fingertip_position_world(k));
-    for (int k = 0; k < deixis::kOutputs; ++k) append_number(out, e.y(k));
-    for (int k = 0; k < 3; ++k) append_number(out, pose->position_world[static_cast<std::size_t>(skeleton->tip)](k));
-    for (int k = 0; k < 3; ++k) append_number(out, pose->position_world[static_cast<std::size_t>(skeleton->head)](k));
-    out += "\n";
+    // One row of the session: all three sources at the row's time. At
+    // 30 fps each row is one network frame; other rates are resampled.
+    deixis::TrackingInput in;
+    in.has_head = in.has_wrist = in.has_fingertip = true;
+    in.head_time_s = in.wrist_time_s = in.fingertip_time_s = f.time;
+    in.head_world = deixis::Pose{f.user.head_position, f.user.head_rotation};
+    in.wrist_world = deixis::Pose{f.user.hand_position, f.user.hand_rotation};
+    in.fingertip_world = f.user.fingertip_position;
+    const deixis::AvatarStatus status = avatar.step(in, f.user_target_world, f.avatar_target_world);
+    if (status == deixis::AvatarStatus::ik_failed)
+      return fail(session_path + ": frame " + std::to_string(f.frame) + ": IK could not pose the avatar");
+    if (status != deixis::AvatarStatus::ok && status != deixis::AvatarStatus::source_held)
+      return fail(session_path + ": frame " + std::to_string(f.frame) + ": refused (" +
+                  deixis::avatar_status_name(status) + ")");
+    // The newest network frame, if this row made one (at 30 fps every row
+    // does; at higher rates some rows do; a row after a gap may make several,
+    // of which the newest is written).
+    const deixis::NetworkFrame& latest = avatar.latest_frame();
+    if (latest.serial != last_serial) {
+      last_serial = latest.serial;
+      ++written;
+      const deixis::AvatarEffectors& e = latest.effectors;
+      if (!bvh_path.empty()) bvh_frames.push_back(latest.pose);
+      const bool on_row = std::abs(latest.time_s - f.time) <= 1e-4;
+      out += std::to_string(on_row ? f.frame : frames.front().frame + static_cast<long>(latest.index));
+      append_number(out, on_row ? f.time : latest.time_s);
+      const auto write_pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
+        for (int k = 0; k < 3; ++k) append_number(out, p(k));
+        append_number(out, q.x());
+        append_number(out, q.y());
+        append_number(out, q.z());
+        append_number(out, q.w());
+      };
+      write_pose(e.head_position_world, e.head_rotation_world);
+      write_pose(e.hand_position_world, e.hand_rotation_world);
+      for (int k = 0; k < 3; ++k) append_number(out, e.fingertip_position_world(k));
+      for (int k = 0; k < deixis::kOutputs; ++k) append_number(out, e.y(k));
+      for (int k = 0; k < 3; ++k) append_number(out, latest.pose.position_world[static_cast<std::size_t>(solved.tip)](k));
+      for (int k = 0; k < 3; ++k) append_number(out, latest.pose.position_world[static_cast<std::size_t>(solved.head)](k));
+      out += "\n";
+    }
   }
   if (!bvh_path.empty() &&
-      !deixis::ik::write_bvh(bvh_path, *skeleton, bvh_frames.data(), bvh_frames.size(), bvh_options, error))
+      !deixis::ik::write_bvh(bvh_path, solved, bvh_frames.data(), bvh_frames.size(), bvh_options, error))
     return fail(error);
 
   // The BVH is complete by now; if the CSV cannot be written, it goes too.
@@ -245,12 +249,12 @@ int run_retarget(int argc, char** argv) {
     }
     return 0;
   }
-  if (const deixis::Status written = deixis::write_file_atomically(out_path, out); !written) {
+  if (const deixis::Status saved = deixis::write_file_atomically(out_path, out); !saved) {
     drop_bvh();
-    return fail(written.message());
+    return fail(saved.message());
   }
-  std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s (weights: %s)\n", frames.size(), out_path.c_str(),
-               bvh_path.empty() ? "" : ", ", bvh_path.c_str(),
+  std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s (weights: %s)\n", static_cast<std::size_t>(written),
+               out_path.c_str(), bvh_path.empty() ? "" : ", ", bvh_path.c_str(),
                weights_path.empty() ? "built-in default" : weights_path.c_str());
   return 0;
 }

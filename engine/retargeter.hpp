@@ -24,10 +24,6 @@
 
 namespace deixis {
 
-/// Which deictic action the network is run for. `automatic` touches when the
-/// user's target is within arm's reach of the user's root (0.8 m x scale).
-enum class ActionMode { pointing, touching, automatic };
-
 /// Set once per avatar. Roots are placed in their own rooms (model convention,
 /// metres); scales are heights over 1.70 m.
 struct RetargeterConfig {
@@ -106,6 +102,17 @@ class Retargeter {
   }
 
   bool ready() const noexcept { return setup_ok_; }
+
+  /// Replaces the configuration (e.g. the user's root calibrated on the
+  /// first tracked frame) and forgets the history. The model is kept; no
+  /// allocation. An invalid config makes step() refuse, as at construction.
+  void reconfigure(const RetargeterConfig& config) noexcept {
+    config_ = config;
+    transition_ = TargetTransition(config.target_transition);
+    setup_ok_ = model_ != nullptr && config_.validate();
+    mirror_ = model_ != nullptr && config_.user_hand != model_->trained_hand;
+    reset();
+  }
 
   /// Forget the history: the next step() fills the windows again.
   void reset() noexcept {

@@ -12,6 +12,10 @@ inline constexpr float scale_from_height(float height_metres) noexcept {
 
 enum class DeicticAction { pointing, touching };
 
+/// Which deictic action the network is run for. `automatic` touches when the
+/// user's target is within arm's reach of the user's root (0.8 m x scale).
+enum class ActionMode { pointing, touching, automatic };
+
 /// Pointing feeds the network scale 1 and scales its output positions
 /// afterwards, since the eye-fingertip ray does not change with body size;
 /// touching feeds the scale as is.
