@@ -12,12 +12,16 @@
 #include "expert_layer.hpp"
 #include "gating.hpp"
 #include "gru.hpp"
+#include "kernels/dispatch.hpp"
+#include "kernels/pack.hpp"
+#include "kernels/packed_network.hpp"
 
 namespace deixis {
 
 /// All tensors of the network. Loaded by weights/ (which checks every name,
 /// shape and value); `prepare()` must run after the tensors are set, to
-/// derive the folded batch-norms and AngleNet's concatenated second layer.
+/// derive the folded batch-norms, AngleNet's concatenated second layer and
+/// the hot kernels' layout.
 struct ModelWeights {
   Hand trained_hand = Hand::right;  ///< the hand whose captures trained it
   GatingWeights gating;
@@ -25,11 +29,13 @@ struct ModelWeights {
   Gru2Weights<kLatent, kLatent> recurrent;
   MoeMlpWeights<kMotionInputs, kLatent, kOutputs> motion_net;
   AngleLayer1Concat angle_layer1_concat;  ///< derived from angle_net.layer1
+  PackedNetwork packed;                   ///< derived: all of the above for kernels/ (packed_network.hpp)
 
   void prepare() noexcept {
     angle_net.batch_norm.prepare();
     motion_net.batch_norm.prepare();
     angle_layer1_concat = concat_experts(angle_net.layer1);
+    pack_network(*this, packed);
   }
 };
 
@@ -94,10 +100,12 @@ inline void forward_from_products(const ModelWeights& m, const WindowProducts& p
   moe_mlp<1, kMotionInputs, kLatent, kOutputs>(m.motion_net, s.motion_in, s.motion_gate, y, s.motion_net);
 }
 
-/// One call of the network: the user window holds frames t-19..t, the avatar
-/// window frames t-20..t-1. Returns y_t (before any pointing scale).
-inline void forward_window(const ModelWeights& m, const InputWindow& user, const InputWindow& avatar,
-                           NetworkOutput& y, ForwardScratch& s) noexcept {
+/// The plain window forward (Eigen, the order of the paper's equations): the
+/// reference the kernels are tested against. The user window holds frames
+/// t-19..t, the avatar window frames t-20..t-1. Returns y_t (before any
+/// pointing scale).
+inline void forward_window_plain(const ModelWeights& m, const InputWindow& user, const InputWindow& avatar,
+                                 NetworkOutput& y, ForwardScratch& s) noexcept {
   gate_windows(m, user, avatar, s.gate_user, s.gate_avatar, s);
   for (int t = 0; t < kWindowFrames; ++t) {
     angle_layer0_products(m.angle_net, user.col(t).head<kAngleInputs>(), s.products_user.col(t));
@@ -105,6 +113,30 @@ inline void forward_window(const ModelWeights& m, const InputWindow& user, const
   }
   forward_from_products(m, s.products_user, s.products_avatar, s.gate_user, s.gate_avatar,
                         avatar(kScaleOffset, kWindowFrames - 1), y, s);
+}
+
+/// One call of the network through a given build of the hot kernels (the
+/// same function as forward_window_plain, to float rounding: see
+/// tests/engine/kernels_test.cpp). Gates and products are left in `s`.
+inline void forward_window(const ModelWeights& m, const InputWindow& user, const InputWindow& avatar,
+                           NetworkOutput& y, ForwardScratch& s, const NetworkKernels& k) noexcept {
+  const GateArgs g{user.data(), avatar.data(), s.gate_user.data(), s.gate_avatar.data()};
+  k.gate(m.packed, &g, 1);
+  for (int t = 0; t < kWindowFrames; ++t) {
+    k.angle_products(m.packed, user.col(t).data(), s.products_user.col(t).data());  // rows 0..11: the angles
+    k.angle_products(m.packed, avatar.col(t).data(), s.products_avatar.col(t).data());
+  }
+  const ForwardArgs f{s.products_user.data(), s.products_avatar.data(), s.gate_user.data(), s.gate_avatar.data(),
+                      avatar(kScaleOffset, kWindowFrames - 1), y.data()};
+  k.forward(m.packed, &f, 1);
+}
+
+/// One call of the network, at the best instruction set of this CPU
+/// (kernels/dispatch.hpp): the user window holds frames t-19..t, the avatar
+/// window frames t-20..t-1. Returns y_t (before any pointing scale).
+inline void forward_window(const ModelWeights& m, const InputWindow& user, const InputWindow& avatar,
+                           NetworkOutput& y, ForwardScratch& s) noexcept {
+  forward_window(m, user, avatar, y, s, best_network_kernels());
 }
 
 }  // namespace deixis

@@ -91,14 +91,13 @@ TEST_CASE("vectorised exp, logistic, tanh and ELU are within their stated error"
 TEST_CASE("each kernel build equals the plain network: gates, products, forward", "[engine][kernels]") {
   for (unsigned seed : {11u, 12u, 13u}) {
     const auto model = testing::random_model(seed);
-    auto packed = std::make_unique<PackedNetwork>();
-    pack_network(*model, *packed);
+    const PackedNetwork* packed = &model->packed;
     std::mt19937 rng(seed);
     for (int c = 0; c < 3; ++c) {
       const InputWindow user = random_window(rng, 1.0f), avatar = random_window(rng, 0.95f);
       ForwardScratch plain;
       NetworkOutput y_plain;
-      forward_window(*model, user, avatar, y_plain, plain);
+      forward_window_plain(*model, user, avatar, y_plain, plain);
       for (const NetworkKernels* k : available_kernels()) {
         INFO("seed " << seed << " case " << c << " isa " << k->isa);
         WindowGate gu, ga;
@@ -126,10 +125,29 @@ TEST_CASE("each kernel build equals the plain network: gates, products, forward"
   }
 }
 
+TEST_CASE("the whole window forward through each build equals the plain one", "[engine][kernels]") {
+  const auto model = testing::random_model(15);
+  std::mt19937 rng(15);
+  for (int c = 0; c < 8; ++c) {
+    const InputWindow user = random_window(rng, 1.0f), avatar = random_window(rng, 1.05f);
+    ForwardScratch s;
+    NetworkOutput y_plain, y_best;
+    forward_window_plain(*model, user, avatar, y_plain, s);
+    forward_window(*model, user, avatar, y_best, s);  // the dispatched build
+    CHECK(max_abs_diff(y_best, y_plain) < 1e-5 * (1.0 + y_plain.cwiseAbs().maxCoeff()));
+    for (const NetworkKernels* k : available_kernels()) {
+      INFO(k->isa << " case " << c);
+      NetworkOutput y;
+      forward_window(*model, user, avatar, y, s, *k);
+      CHECK(max_abs_diff(y, y_plain) < 1e-5 * (1.0 + y_plain.cwiseAbs().maxCoeff()));
+      if (k == &best_network_kernels()) CHECK((y.array() == y_best.array()).all());
+    }
+  }
+}
+
 TEST_CASE("batched kernels give each avatar what it gets alone", "[engine][kernels]") {
   const auto model = testing::random_model(14);
-  auto packed = std::make_unique<PackedNetwork>();
-  pack_network(*model, *packed);
+  const PackedNetwork* packed = &model->packed;
   std::mt19937 rng(7);
   constexpr int kAvatars = 7;  // a block of 4 or two pairs, and the remainder alone
   std::vector<InputWindow> users, avatars;
