@@ -312,6 +312,18 @@ try {
     s.write(`HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Accept: ${accept}\r\n\r\n`);
     sock.add(s);
     s.on('error', () => {});
+    if (req.url.includes('deixisd')) {
+      // deixisd's renderer messages (service/daemon/render_packet.cpp): the avatar alone, then a normal close.
+      for (let i = 0; i < 60; ++i) {
+        const pose = (p) => ({ p: v3(O, p, i), q: ['x', 'y', 'z', 'w'].map((k) => O.col(`${p}_q${k}`)[i]) });
+        send(s, JSON.stringify({ v: 1, type: 'avatar', site: 2, seq: i + 1, frame: i, state: 'live', t: 100 + i / 30, source_t: i / 30,
+          action: 'pointing', head: pose('head'), hand: pose('hand'), tip: v3(O, 'tip', i), root: { p: [0, 0, 0], q: [0, 0, 0, 1] },
+          ik_tip: v3(O, 'ik_tip', i), ik_head: v3(O, 'ik_head', i), joints: [] }));
+        if (i === 10) send(s, JSON.stringify({ v: 1, type: 'avatar', site: 3, seq: 1, frame: 0, t: 1, head: pose('head'), hand: pose('hand'), tip: [9, 9, 9] }));
+      }
+      s.write(Buffer.from([0x88, 2, 0x03, 0xe8]));
+      return;
+    }
     for (let i = 0; i < frames; ++i) {
       const pose = (C, p) => ({ p: v3(C, p, i), q: ['x', 'y', 'z', 'w'].map((k) => C.col(`${p}_q${k}`)[i]) });
       send(s, JSON.stringify({
@@ -336,6 +348,12 @@ try {
     const v = Number(await page.locator('#ro-avatar-he').getAttribute('data-value'));
     T.near(v, e.avatar.he, 1e-9, 'the live view follows the newest frame, with its readouts');
     T.ok(log.errors.length === 0, 'no console error in the live view', log.errors.join(' | '));
+    await page.goto(`${fileUrl(page2)}?live=ws://127.0.0.1:${port}/deixisd`);
+    await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows === 60, null, { timeout: 10000 });
+    T.ok(true, "deixisd's avatar messages: 60 frames of the first site shown (another site's ignored)");
+    await page.evaluate(() => window.deixisViewer.setFrame(59));
+    T.ok((await page.locator('#ro-time').textContent()) === `${(100 + 59 / 30).toFixed(3)} s`, 'their display time is the timeline');
+    T.ok(await page.isHidden('#error'), 'a normal close shows no error', await page.locator('#error').textContent());
   } finally {
     await close();
     clearTimeout(stopBy);

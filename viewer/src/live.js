@@ -1,6 +1,8 @@
 // A live stream over WebSocket: JSON text messages, one per frame (message
-// shape in viewer/README.md, "Live stream"). Frames are gathered into the
-// same columns the CSV readers produce, and handed on a few times a second.
+// shapes in viewer/README.md, "Live stream": the viewer's own "frame"
+// messages with the user and the avatar, or deixisd's "avatar" messages).
+// Frames are gathered into the same columns the CSV readers produce, and
+// handed on a few times a second.
 import { SESSION_REQUIRED, OUTPUT_REQUIRED } from './csv.js';
 import { parseRoom } from './room.js';
 
@@ -34,6 +36,7 @@ export class LiveStream {
       return;
     }
     if (m.type === 'end') { this.flush(); clearInterval(this.timer); return; }
+    if (m.type === 'avatar') { this.receiveAvatar(m); return; }
     if (m.type !== 'frame') return;  // unknown types are ignored, for later versions
     const u = m.user, a = m.avatar;
     const ok = u && u.head && finite(u.head.p, 3) && finite(u.head.q, 4) && u.hand && finite(u.hand.p, 3) && finite(u.hand.q, 4) &&
@@ -62,12 +65,45 @@ export class LiveStream {
     this.dirty = true;
   }
 
+  /// deixisd's renderer message (service/daemon/render_packet.cpp, "v": 1): one
+  /// remote avatar in this room, no user and no targets. The first site seen is followed.
+  receiveAvatar(m) {
+    if (m.v !== 1) { this.onError(`live stream, message ${this.count}: avatar message version ${m.v}, this viewer reads 1`); return; }
+    if (this.site === undefined) this.site = m.site;
+    if (m.site !== this.site) return;
+    const ok = m.head && finite(m.head.p, 3) && finite(m.head.q, 4) && m.hand && finite(m.hand.p, 3) && finite(m.hand.q, 4) &&
+      finite(m.tip, 3) && typeof m.t === 'number' && Number.isFinite(m.t);
+    const O = this.output;
+    const last = O.time.length ? O.time[O.time.length - 1] : -Infinity;
+    if (!ok) { this.onError(`live stream, message ${this.count} (seq ${m.seq}): missing or non-finite head/hand/tip/t; skipped`); return; }
+    if (!(m.t > last)) return;  // a repeated display time (a held avatar) adds no frame
+    this.avatarOnly = true;
+    O.time.push(m.t);
+    POSE_KEYS.forEach((k, j) => { O[`head_${k}`].push(j < 3 ? m.head.p[j] : m.head.q[j - 3]); O[`hand_${k}`].push(j < 3 ? m.hand.p[j] : m.hand.q[j - 3]); });
+    ['x', 'y', 'z'].forEach((k, j) => {
+      O[`tip_p${k}`].push(m.tip[j]);
+      O[`ik_tip_p${k}`].push(finite(m.ik_tip, 3) ? m.ik_tip[j] : m.tip[j]);
+      O[`ik_head_p${k}`].push(finite(m.ik_head, 3) ? m.ik_head[j] : m.head.p[j]);
+    });
+    if (m.root && finite(m.root.q, 4) && this.rootYawDeg === undefined) {
+      const [x, y, z, w] = m.root.q;  // the root's forward (+z) heading
+      this.rootYawDeg = (Math.atan2(2 * (x * z + w * y), 1 - 2 * (x * x + y * y)) * 180) / Math.PI;
+    }
+    this.dirty = true;
+  }
+
   flush() {
     if (!this.dirty) return;
     this.dirty = false;
+    const cols = (src) => Object.fromEntries(Object.entries(src).map(([k, v]) => [k, Float64Array.from(v)]));
+    if (this.avatarOnly) {
+      const rows = this.output.time.length;
+      this.onData({ ...this.rooms, session: null, output: { rows, columns: cols(this.output), text: {} }, avatarYawDeg: this.rootYawDeg,
+        names: { output: `${this.url} (deixisd, site ${this.site})` } });
+      return;
+    }
     const rows = this.session.time.length;
     if (!rows) { if (Object.keys(this.rooms).length) this.onData({ ...this.rooms }); return; }
-    const cols = (src) => Object.fromEntries(Object.entries(src).map(([k, v]) => [k, Float64Array.from(v)]));
     const parts = { ...this.rooms, session: { rows, columns: cols(this.session), text: {} }, names: { session: this.url, output: this.url } };
     // The avatar only when every frame had it, so both tables stay aligned.
     parts.output = this.hasAvatar && this.output.time.length === rows ? { rows, columns: cols(this.output), text: {} } : null;
