@@ -1,10 +1,13 @@
-// deixis devices list | record | replay: Vive / HID device tools (issue 5).
+// deixis devices list | record | replay | track: Vive / HID device tools
+// (issues 5 and 12).
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +15,10 @@
 
 #include "devices/capture_summary.hpp"
 #include "devices/hidapi_device.hpp"
+#include "devices/pose_replay.hpp"
+#include "devices/tracking_source.hpp"
+#include "features/convention.hpp"
+#include "io/file_io.hpp"
 #include "devices/raw_recording.hpp"
 #include "devices/vive_driver.hpp"
 
@@ -24,13 +31,23 @@ void usage(std::FILE* out) {
                "usage: deixis devices list [--all]\n"
                "       deixis devices record --vid V --pid P [--serial S] [--seconds N] OUT\n"
                "       deixis devices replay CAPTURE [--json]\n"
+               "       deixis devices replay --poses OUT.csv [--stations FILE.json] CAPTURE\n"
+               "       deixis devices replay --session OUT.csv --head SERIAL --wrist SERIAL\n"
+               "                             --user-target X,Y,Z --avatar-target X,Y,Z [--stations FILE] CAPTURE\n"
+               "       deixis devices track --stations FILE.json --poses OUT.csv [--seconds N]\n"
                "  list     connected Lighthouse devices (ids, serials, models); --all: every HID device\n"
                "  record   raw input reports of any HID device to OUT (deixis raw HID recording);\n"
                "           V and P in hexadecimal as lsusb prints them (28de or 0x28de); stops after N s\n"
                "           or on Ctrl-C\n"
                "  replay   decode a usbmon pcap(.gz) capture, a raw recording or a libsurvive .rec\n"
                "           log and print, per device, ids, serial, model, sensors, IMU samples /\n"
-               "           rate / median |accel|, button and light events; --json: a JSON array\n");
+               "           rate / median |accel|, button and light events; --json: a JSON array\n"
+               "           --poses: every device's pose stream (devices/README.md, 'Pose CSV'), solved\n"
+               "           from the light against the base stations of FILE (default CAPTURE.json)\n"
+               "           --session: a session CSV for 'deixis retarget' (head and wrist devices by\n"
+               "           serial, 30 fps, model convention; targets fixed, in the model convention)\n"
+               "  track    the same pose stream live from the connected Lighthouse devices, until N s\n"
+               "           or Ctrl-C\n");
 }
 
 int bad_usage(const std::string& why) {
@@ -186,17 +203,149 @@ nlohmann::json to_json(const DeviceSummary& d) {
           {"button_events", d.button_events}, {"light_pulses", d.light_pulses}};
 }
 
+bool parse_vec3(const char* text, Eigen::Vector3f& out) {
+  if (!text) return false;
+  char* end = nullptr;
+  const char* p = text;
+  for (int i = 0; i < 3; ++i) {
+    const double v = std::strtod(p, &end);
+    if (end == p || !std::isfinite(v)) return false;
+    out[i] = static_cast<float>(v);
+    if (i < 2) {
+      if (*end != ',') return false;
+      p = end + 1;
+    }
+  }
+  return *end == '\0';
+}
+
+const DevicePoses* find_device(const PoseReplay& r, const std::string& serial) {
+  for (const DevicePoses& d : r.devices)
+    if (d.serial == serial) return &d;
+  return nullptr;
+}
+
+// The session CSV of `deixis retarget` from TrackingFrames (tracking space -> model convention).
+std::string session_csv(const std::vector<TrackingFrame>& frames, const Eigen::Vector3f& user_target,
+                        const Eigen::Vector3f& avatar_target, std::size_t& written) {
+  std::string s =
+      "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,hand_px,hand_py,hand_pz,hand_qx,hand_qy,"
+      "hand_qz,hand_qw,tip_px,tip_py,tip_pz,user_target_x,user_target_y,user_target_z,avatar_target_x,"
+      "avatar_target_y,avatar_target_z\n";
+  char line[640];
+  written = 0;
+  double t0 = 0.0;
+  for (const TrackingFrame& f : frames) {
+    if (!f.head_valid || !f.wrist_valid) continue;  // retarget needs both; gaps are left out
+    if (written == 0) t0 = f.time_s;
+    auto to_model = [](const Pose& p) {
+      deixis::Pose q;
+      q.position = p.position.cast<float>();
+      q.rotation = p.rotation.cast<float>();
+      return deixis::from_openxr(q);
+    };
+    const deixis::Pose head = to_model(f.head_world), hand = to_model(f.right_wrist_world);
+    const Eigen::Vector3f tip = deixis::point_from_openxr(f.index_tip_world.cast<float>());
+    std::snprintf(line, sizeof line,
+                  "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+                  "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+                  written, f.time_s - t0, head.position.x(), head.position.y(), head.position.z(), head.rotation.x(),
+                  head.rotation.y(), head.rotation.z(), head.rotation.w(), hand.position.x(), hand.position.y(),
+                  hand.position.z(), hand.rotation.x(), hand.rotation.y(), hand.rotation.z(), hand.rotation.w(),
+                  tip.x(), tip.y(), tip.z(), user_target.x(), user_target.y(), user_target.z(), avatar_target.x(),
+                  avatar_target.y(), avatar_target.z());
+    s += line;
+    ++written;
+  }
+  return s;
+}
+
+int run_pose_replay(const std::string& path, const std::string& stations, const std::string& poses_out,
+                    const std::string& session_out, const std::string& head_serial, const std::string& wrist_serial,
+                    const Eigen::Vector3f& user_target, const Eigen::Vector3f& avatar_target) {
+  auto replay = replay_poses(path, stations);
+  if (!replay) {
+    std::fprintf(stderr, "deixis devices replay: %s\n", replay.status.message().c_str());
+    return 2;
+  }
+  const PoseReplay& r = replay.value;
+  if (!poses_out.empty()) {
+    if (deixis::Status st = write_poses_csv(r, poses_out); !st) {
+      std::fprintf(stderr, "deixis devices replay: %s\n", st.message().c_str());
+      return 1;
+    }
+    std::size_t n = 0;
+    for (const DevicePoses& d : r.devices) n += d.poses.size();
+    std::printf("%s: %zu devices, %zu poses written to %s\n", path.c_str(), r.devices.size(), n, poses_out.c_str());
+    for (const DevicePoses& d : r.devices)
+      std::printf("  %s (%s): %llu light solves, %llu failed, %llu fused IMU-rate poses\n", d.serial.c_str(),
+                  d.model_number.c_str(), static_cast<unsigned long long>(d.counts.solves),
+                  static_cast<unsigned long long>(d.counts.solve_failures),
+                  static_cast<unsigned long long>(d.counts.fused));
+  }
+  if (!session_out.empty()) {
+    const DevicePoses* head = find_device(r, head_serial);
+    const DevicePoses* wrist = find_device(r, wrist_serial);
+    if (!head || !wrist) {
+      std::fprintf(stderr, "deixis devices replay: no tracked device with serial '%s' in %s\n",
+                   (!head ? head_serial : wrist_serial).c_str(), path.c_str());
+      return 2;
+    }
+    const auto frames = frames_from_poses(head->poses, wrist->poses);
+    std::size_t written = 0;
+    const std::string text = session_csv(frames, user_target, avatar_target, written);
+    if (written == 0) {
+      std::fprintf(stderr, "deixis devices replay: no frame has both a head and a wrist pose; no session written\n");
+      return 1;
+    }
+    if (deixis::Status st = deixis::write_file_atomically(session_out, text); !st) {
+      std::fprintf(stderr, "deixis devices replay: %s\n", st.message().c_str());
+      return 1;
+    }
+    std::printf("%zu frames (30 fps) written to %s\n", written, session_out.c_str());
+  }
+  return 0;
+}
+
 int run_replay(int argc, char** argv) {
   bool json = false;
-  std::string path;
+  std::string path, poses_out, stations, session_out, head_serial, wrist_serial;
+  Eigen::Vector3f user_target = Eigen::Vector3f::Zero(), avatar_target = Eigen::Vector3f::Zero();
+  bool have_user_target = false, have_avatar_target = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--json") json = true;
-    else if (!a.empty() && a[0] == '-') return bad_usage("replay: unknown option '" + a + "'");
-    else if (path.empty()) path = a;
-    else return bad_usage("replay: more than one capture given");
+    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    if (a == "--json") {
+      json = true;
+    } else if (a == "--poses" || a == "--stations" || a == "--session" || a == "--head" || a == "--wrist") {
+      const char* v = value();
+      if (!v || !*v) return bad_usage("replay: " + a + " needs a value");
+      (a == "--poses" ? poses_out : a == "--stations" ? stations : a == "--session" ? session_out
+                                                       : a == "--head"   ? head_serial
+                                                                         : wrist_serial) = v;
+    } else if (a == "--user-target" || a == "--avatar-target") {
+      const bool user = a == "--user-target";
+      if (!parse_vec3(value(), user ? user_target : avatar_target))
+        return bad_usage("replay: " + a + " needs X,Y,Z in metres");
+      (user ? have_user_target : have_avatar_target) = true;
+    } else if (!a.empty() && a[0] == '-') {
+      return bad_usage("replay: unknown option '" + a + "'");
+    } else if (path.empty()) {
+      path = a;
+    } else {
+      return bad_usage("replay: more than one capture given");
+    }
   }
   if (path.empty()) return bad_usage("replay: no capture given");
+  if (!session_out.empty() && (head_serial.empty() || wrist_serial.empty() || !have_user_target || !have_avatar_target))
+    return bad_usage("replay: --session needs --head, --wrist, --user-target and --avatar-target");
+  if (json && (!poses_out.empty() || !session_out.empty()))
+    return bad_usage("replay: --json cannot be combined with --poses or --session");
+  if (!stations.empty() && poses_out.empty() && session_out.empty())
+    return bad_usage("replay: --stations is used with --poses or --session");
+  if (!poses_out.empty() || !session_out.empty())
+    return run_pose_replay(path, stations, poses_out, session_out, head_serial, wrist_serial, user_target,
+                           avatar_target);
   const CaptureSummary s = summarise_capture(path);
   if (!s.error.empty()) {
     std::fprintf(stderr, "deixis devices replay: %s\n", s.error.c_str());
@@ -235,6 +384,102 @@ int run_replay(int argc, char** argv) {
   return 0;
 }
 
+// Live tracking: every connected Lighthouse device, one thread polling each in turn.
+int run_track(int argc, char** argv) {
+  std::string stations_path, poses_out;
+  double seconds = 0.0;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (a == "--stations" || a == "--poses") {
+      if (!v || !*v) return bad_usage("track: " + a + " needs a value");
+      (a == "--stations" ? stations_path : poses_out) = v;
+      ++i;
+    } else if (a == "--seconds") {
+      char* end = nullptr;
+      seconds = v ? std::strtod(v, &end) : -1.0;
+      if (!v || *end != '\0' || !(seconds > 0.0)) return bad_usage("track: --seconds needs a positive number");
+      ++i;
+    } else {
+      return bad_usage("track: unknown argument '" + a + "'");
+    }
+  }
+  if (stations_path.empty() || poses_out.empty()) return bad_usage("track: --stations and --poses are required");
+  auto stations = load_libsurvive_config(stations_path);
+  if (!stations) {
+    std::fprintf(stderr, "deixis devices track: %s\n", stations.status.message().c_str());
+    return 2;
+  }
+  std::string error;
+  const auto infos = enumerate_hid(0, 0, &error);
+  struct Live {
+    std::unique_ptr<HidapiDevice> device;
+    std::unique_ptr<ViveDriver> driver;
+    std::unique_ptr<LightTracker> tracker;
+    struct Sink final : PoseSink {
+      std::vector<TrackedPose>* out = nullptr;
+      void on_pose(const TrackedPose& p) override { out->push_back(p); }
+    } sink;
+    std::size_t slot = 0;
+  };
+  PoseReplay result;
+  result.stations = stations.value;
+  std::vector<std::unique_ptr<Live>> live;
+  for (const auto& info : infos) {
+    if (!find_known_device(info.vendor_id, info.product_id)) continue;
+    std::string why;
+    auto dev = HidapiDevice::open(info, why);
+    if (!dev) {
+      std::fprintf(stderr, "deixis devices track: %s:%s: %s\n", hex4(info.vendor_id).c_str(),
+                   hex4(info.product_id).c_str(), why.c_str());
+      continue;
+    }
+    auto l = std::make_unique<Live>();
+    l->device = std::move(dev);
+    l->driver = std::make_unique<ViveDriver>(*l->device);
+    l->driver->initialise();
+    if (!l->driver->config() || l->driver->config()->sensor_count() == 0) continue;  // a receiver with nothing paired
+    if (info.product_id == 0x2101 || info.product_id == 0x2102)
+      l->driver->select_watchman_light_mode(WatchmanLightMode::raw_mode1);
+    DevicePoses d;
+    d.serial = l->driver->config()->serial;
+    d.model_number = l->driver->config()->model_number;
+    d.vendor_id = info.vendor_id;
+    d.product_id = info.product_id;
+    result.devices.push_back(std::move(d));
+    l->slot = result.devices.size() - 1;
+    live.push_back(std::move(l));
+  }
+  if (live.empty()) {
+    std::fprintf(stderr, "deixis devices track: no Lighthouse device with a light-sensor configuration is connected\n");
+    return 1;
+  }
+  for (auto& l : live) {
+    l->sink.out = &result.devices[l->slot].poses;
+    l->tracker = std::make_unique<LightTracker>(*l->driver->config(), stations.value, l->sink);
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto start = std::chrono::steady_clock::now();
+  HidReport r;
+  while (!g_stop) {
+    if (seconds > 0.0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= seconds)
+      break;
+    for (auto& l : live) {
+      if (l->device->read_input(r, 1) != HidStatus::ok) continue;
+      l->tracker->begin_report(r.time_ns);
+      l->driver->handle_input(r, *l->tracker);
+    }
+  }
+  if (deixis::Status st = write_poses_csv(result, poses_out); !st) {
+    std::fprintf(stderr, "deixis devices track: %s\n", st.message().c_str());
+    return 1;
+  }
+  for (const DevicePoses& d : result.devices)
+    std::printf("%s (%s): %zu poses\n", d.serial.c_str(), d.model_number.c_str(), d.poses.size());
+  return 0;
+}
+
 }  // namespace
 
 int run_devices(int argc, char** argv) {
@@ -247,5 +492,6 @@ int run_devices(int argc, char** argv) {
   if (sub == "list") return run_list(argc, argv);
   if (sub == "record") return run_record(argc, argv);
   if (sub == "replay") return run_replay(argc, argv);
+  if (sub == "track") return run_track(argc, argv);
   return bad_usage("unknown subcommand '" + sub + "'");
 }

@@ -29,7 +29,8 @@ set(DEIXIS_DEVICES_PARSER_SOURCES
   light_solver.cpp
   pose_filter.cpp
   light_tracker.cpp
-  pose_replay.cpp)
+  pose_replay.cpp
+  tracking_source.cpp)
 
 add_library(deixis_devices STATIC ${DEIXIS_DEVICES_PARSER_SOURCES} hidapi_device.cpp)
 add_library(deixis::devices ALIAS deixis_devices)

@@ -132,18 +132,19 @@ double LightPoseSolver::residual(const Active& a, const LightMeasurement& m, con
   return wrap(predict(m.station, a.plane, pose.apply(points_[static_cast<std::size_t>(m.sensor)])) - a.angle);
 }
 
-double LightPoseSolver::cost(const Pose& pose) const {
+double LightPoseSolver::cost(const Pose& pose, double robust) const {
   double c = 0.0;
   for (int i = 0; i < active_count_; ++i) {
     const Active& a = active_[static_cast<std::size_t>(i)];
     const double r = residual(a, m_[a.index], pose);
-    c += r * r;
+    // Cauchy loss when robust > 0: gross errors weigh in only logarithmically.
+    c += robust > 0.0 ? robust * robust * std::log1p(r * r / (robust * robust)) : r * r;
   }
   return c;
 }
 
-double LightPoseSolver::refine(Pose& pose, int& iterations) {
-  double current = cost(pose);
+double LightPoseSolver::refine(Pose& pose, int& iterations, double robust) {
+  double current = cost(pose, robust);
   double lambda = 1e-3;
   for (int it = 0; it < settings_.max_iterations; ++it) {
     ++iterations;
@@ -175,8 +176,10 @@ double LightPoseSolver::refine(Pose& pose, int& iterations) {
       const Jet predicted = model_angle<Jet>(kind_, s.info.calibration[static_cast<std::size_t>(a.plane)], a.plane, ps);
       const double r = wrap(predicted.value() - a.angle);
       const Eigen::Matrix<double, 6, 1>& j = predicted.derivatives();
-      h.selfadjointView<Eigen::Lower>().rankUpdate(j);
-      g += j * r;
+      // Iteratively reweighted: the Cauchy weight of this residual.
+      const double w = robust > 0.0 ? 1.0 / (1.0 + r * r / (robust * robust)) : 1.0;
+      h.selfadjointView<Eigen::Lower>().rankUpdate(j, w);
+      g += w * r * j;
     }
     h = h.selfadjointView<Eigen::Lower>();
     bool improved = false;
@@ -188,7 +191,7 @@ double LightPoseSolver::refine(Pose& pose, int& iterations) {
       Pose next;
       next.rotation = (exp_rotation(step.head<3>()) * pose.rotation).normalized();
       next.position = pose.position + step.tail<3>();
-      const double c = cost(next);
+      const double c = cost(next, robust);
       if (c < current) {
         const double gain = current - c;
         pose = next;
@@ -293,7 +296,7 @@ bool LightPoseSolver::seed(std::size_t n, Pose& out) {
       active_[static_cast<std::size_t>(active_count_++)] = {static_cast<int>(i), m[i].plane, m[i].angle};
     }
     int iterations = 0;
-    const double c = refine(p, iterations);
+    const double c = refine(p, iterations, settings_.robust_scale_rad);
     if (c < best_cost) {
       best_cost = c;
       out = p;
@@ -321,19 +324,25 @@ bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const 
   std::uint32_t present = 0;
   for (std::size_t i = 0; i < count; ++i) present |= 1u << m[i].station;
   present &= ~exclude_stations;
-  if (attempt(count, start, present, out) && !out.inconsistent_station) return true;
+  int stations = 0;
+  for (int s = 0; s < station_count_; ++s) stations += (present >> s) & 1u;
+  const bool all_ok = attempt(count, start, present, out) && !out.inconsistent_station;
+  // From a prior, a good fit of all stations stands. A seed can settle on a
+  // compromise that fits a moved station half-way, so there the fits without
+  // each station are tried too, and one wins only by a clear margin.
+  if (all_ok && (start || stations < 3)) return true;
+  if (stations < 3) return out.ok = false;
   // A station whose angles disagree with the others (moved since its pose was
   // measured, or a misassigned channel): leave each one out in turn and keep
   // the best consistent fit of the rest.
-  int stations = 0;
-  for (int s = 0; s < station_count_; ++s) stations += (present >> s) & 1u;
-  if (stations < 3) return out.ok = out.ok && !out.inconsistent_station;
   LightSolution best;
+  if (all_ok) best = out;
   for (int s = 0; s < station_count_; ++s) {
     if (!((present >> s) & 1u)) continue;
     LightSolution trial;
+    const double margin = all_ok && best.left_out_station < 0 ? settings_.leave_out_gain : 1.0;
     if (attempt(count, start, present & ~(1u << s), trial) && !trial.inconsistent_station &&
-        (!best.ok || trial.rms_rad < best.rms_rad)) {
+        (!best.ok || trial.rms_rad < margin * best.rms_rad)) {
       best = trial;
       best.left_out_station = s;
     }
@@ -390,7 +399,9 @@ bool LightPoseSolver::attempt(std::size_t count, const Pose* prior, std::uint32_
       if (!changed && round > 1) break;
     }
     if (active_count_ < settings_.min_measurements) return false;
-    refine(pose, iterations);
+    // The first fit is robust (reflections must not pull it before they can be told apart); later ones are plain
+    // least squares on what survived.
+    refine(pose, iterations, round == 0 ? settings_.robust_scale_rad : 0.0);
   }
 
   out.model_world = pose;
@@ -413,7 +424,14 @@ bool LightPoseSolver::attempt(std::size_t count, const Pose* prior, std::uint32_
     total_abs += out.station_mean_abs_rad[k];
     if (out.station_used[k] > 0) out.station_mean_abs_rad[k] /= out.station_used[k];
   }
-  // A station is inconsistent when its mean residual is far above the rest's.
+  // A station is inconsistent when most of its angles were rejected, or its
+  // mean residual is far above the rest's.
+  std::array<int, kMaxStations> offered{};
+  for (std::size_t c = 0; c < n; ++c) ++offered[static_cast<std::size_t>(m[chosen_[c]].station)];
+  for (int s = 0; s < kMaxStations; ++s) {
+    const auto k = static_cast<std::size_t>(s);
+    if (offered[k] >= 6 && 2 * out.station_used[k] < offered[k]) out.inconsistent_station = true;
+  }
   for (int s = 0; s < kMaxStations; ++s) {
     const auto k = static_cast<std::size_t>(s);
     const int others = active_count_ - out.station_used[k];

@@ -42,12 +42,16 @@ struct LightSolverSettings {
   /// A first pose (no prior) needs rays from this many stations: one station's
   /// depth is weak, and a station that moved cannot be told from a good one.
   int min_seed_stations = 2;
+  double robust_scale_rad = 2e-3;    ///< Cauchy scale of the first (robust) fit
   double outlier_floor_rad = 2.5e-3; ///< residuals below this are never outliers
   double outlier_mads = 6.0;         ///< ... above max(floor, this x 1.4826 x median |residual|) are
   double max_rms_rad = 4e-3;         ///< a solution with a larger rms residual is refused
   double visibility_cos = -0.05;     ///< a sensor whose normal is this far from facing the station is not seen
   double station_outlier_floor_rad = 1.5e-3;  ///< a station whose mean |residual| is above this ...
   double station_outlier_ratio = 4.0;         ///< ... and this many times the other stations' is inconsistent
+  /// Seeding with three or more stations: a fit without one station replaces
+  /// the all-station fit only if its rms residual is below this fraction of it.
+  double leave_out_gain = 0.3;
 };
 
 /// The outcome of one solve.
@@ -112,9 +116,9 @@ class LightPoseSolver {
   bool attempt(std::size_t count, const Pose* prior, std::uint32_t stations, LightSolution& out);
   bool seed(std::size_t n, Pose& out);
   // LM over active_[0, active_count_); returns the final cost.
-  double refine(Pose& pose, int& iterations);
+  double refine(Pose& pose, int& iterations, double robust);
   double residual(const Active& a, const LightMeasurement& m, const Pose& pose) const;
-  double cost(const Pose& pose) const;
+  double cost(const Pose& pose, double robust) const;
   bool visible(const LightMeasurement& m, const Pose& pose) const;
 
   LighthouseModelKind kind_;

@@ -1,0 +1,440 @@
+// The Lighthouse pose path on analytic and synthetic cases (no captures):
+// the measurement model against its closed form, OOTX framing and half
+// floats, libsurvive's configuration format, LH2 angles from ticks, the
+// solver on synthetic stations (exact recovery, outliers, a moved station),
+// the fusion filter, and the tracker end to end on synthetic light.
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <zlib.h>
+
+#include <catch2/catch.hpp>
+
+#include "devices/base_station.hpp"
+#include "devices/lh2_angles.hpp"
+#include "devices/light_solver.hpp"
+#include "devices/light_tracker.hpp"
+#include "devices/lighthouse_model.hpp"
+#include "devices/ootx.hpp"
+#include "devices/pose_filter.hpp"
+#include "devices/tracking_source.hpp"
+
+using namespace deixis::devices;
+
+namespace {
+
+// A station standing at `position`, looking at `target` (its -z axis), y up as near world +z as possible.
+BaseStation station_at(int channel, const Eigen::Vector3d& position, const Eigen::Vector3d& target,
+                       bool calibrated_terms) {
+  BaseStation s;
+  s.index = channel;
+  s.channel = channel;
+  const Eigen::Vector3d back = (position - target).normalized();  // station +z
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(back).normalized();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = back.cross(x);
+  r.col(2) = back;
+  s.station_world.rotation = Eigen::Quaterniond(r);
+  s.station_world.position = position;
+  s.has_pose = true;
+  s.has_calibration = true;
+  if (calibrated_terms) {
+    // Terms of the size the captures' stations carry.
+    s.calibration[0] = {0.0, -0.05, 0.06, 1.7, -0.006, 1.4, 0.2};
+    s.calibration[1] = {-0.006, 0.045, 0.3, 0.12, 0.003, 2.0, -0.3};
+  }
+  return s;
+}
+
+// A tracker-sized object: sensors on a 5 cm hemisphere-ish cap, normals outward.
+void make_object(std::vector<Eigen::Vector3d>& points, std::vector<Eigen::Vector3d>& normals) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  while (points.size() < 22) {
+    Eigen::Vector3d n(u(rng), u(rng), u(rng));
+    if (n.norm() < 0.3 || n.norm() > 1.0) continue;
+    n.normalize();
+    points.push_back(0.05 * n + Eigen::Vector3d(0, 0, 0.01));
+    normals.push_back(n);
+  }
+}
+
+std::vector<LightMeasurement> observe(const LightPoseSolver& solver, const std::vector<BaseStation>& stations,
+                                      const std::vector<Eigen::Vector3d>& points,
+                                      const std::vector<Eigen::Vector3d>& normals, const Pose& object_world) {
+  std::vector<LightMeasurement> out;
+  for (int s = 0; s < static_cast<int>(stations.size()); ++s)
+    for (int k = 0; k < static_cast<int>(points.size()); ++k) {
+      const Eigen::Vector3d x = object_world.apply(points[static_cast<std::size_t>(k)]);
+      const Eigen::Vector3d n = object_world.rotation * normals[static_cast<std::size_t>(k)];
+      if (n.dot((stations[static_cast<std::size_t>(s)].station_world.position - x).normalized()) < 0.1) continue;
+      for (int plane = 0; plane < 2; ++plane) out.push_back({s, k, plane, solver.predict(s, plane, x), false, 0.0});
+    }
+  return out;
+}
+
+Pose random_pose(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Pose p;
+  p.rotation = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
+  p.position = Eigen::Vector3d(0.5 * u(rng), 0.5 * u(rng), 1.0 + 0.3 * u(rng));
+  return p;
+}
+
+// Bits of an OOTX frame carrying `payload` (preamble, words with sync bits, CRC).
+std::vector<bool> ootx_bits(const std::vector<std::uint8_t>& payload) {
+  std::vector<std::uint8_t> bytes;
+  bytes.push_back(static_cast<std::uint8_t>(payload.size() & 0xff));
+  bytes.push_back(static_cast<std::uint8_t>(payload.size() >> 8));
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  if (payload.size() % 2) bytes.push_back(0);
+  const auto crc = static_cast<std::uint32_t>(crc32(0L, payload.data(), static_cast<uInt>(payload.size())));
+  for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<std::uint8_t>(crc >> (8 * i)));
+  std::vector<bool> bits(17, false);
+  bits.push_back(true);
+  for (std::size_t w = 0; w < bytes.size(); w += 2) {
+    for (std::size_t b = w; b < w + 2; ++b)
+      for (int i = 7; i >= 0; --i) bits.push_back(((bytes[b] >> i) & 1) != 0);
+    bits.push_back(true);
+  }
+  return bits;
+}
+
+std::uint16_t to_half(float f) {
+  // Exact for the values used (normal numbers with <= 10 mantissa bits).
+  std::uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const std::uint32_t sign = (x >> 16) & 0x8000u;
+  const int exponent = static_cast<int>((x >> 23) & 0xff) - 127 + 15;
+  if ((x & 0x7fffffffu) == 0) return static_cast<std::uint16_t>(sign);
+  return static_cast<std::uint16_t>(sign | (static_cast<std::uint32_t>(exponent) << 10) | ((x >> 13) & 0x3ffu));
+}
+
+}  // namespace
+
+TEST_CASE("LH2 model: an ideal station gives the closed form of two planes tilted +-30 deg") {
+  const SweepCalibration ideal{};
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p(u(rng), 0.8 * u(rng), -1.5 - u(rng));  // in front: z < 0
+    const double depth = -p.z();
+    const double azimuth = std::atan2(depth, p.x());
+    for (int plane = 0; plane < 2; ++plane) {
+      const double t = plane == 0 ? kPi / 6 : -kPi / 6;
+      // The plane through the rotor axis (y), tilted by t, reaches the point when the rotor has turned
+      // azimuth - asin(tan t * y / hypot(x, depth)); both readings are zero straight ahead.
+      const double expected = azimuth - std::asin(std::tan(t) * p.y() / std::hypot(p.x(), depth)) - kPi / 2;
+      CHECK(lh2_angle<double>(ideal, plane, p) == Approx(expected).margin(1e-12));
+    }
+  }
+  CHECK(lh2_angle<double>(ideal, 0, Eigen::Vector3d(0, 0, -2)) == Approx(0.0).margin(1e-12));
+  CHECK(lh2_angle<double>(ideal, 1, Eigen::Vector3d(0, 0, -2)) == Approx(0.0).margin(1e-12));
+  // Phase shifts the reading one for one.
+  SweepCalibration shifted{};
+  shifted.phase = 0.01;
+  CHECK(lh2_angle<double>(shifted, 0, Eigen::Vector3d(0.3, 0.2, -2)) ==
+        Approx(lh2_angle<double>(ideal, 0, Eigen::Vector3d(0.3, 0.2, -2)) - 0.01).margin(1e-12));
+}
+
+TEST_CASE("LH1 model: an ideal station measures atan2 of x (negated) and y over depth") {
+  const SweepCalibration ideal{};
+  const Eigen::Vector3d p(0.4, -0.3, -2.0);
+  CHECK(lh1_angle<double>(ideal, 0, p) == Approx(-std::atan2(0.4, 2.0)).margin(1e-12));
+  CHECK(lh1_angle<double>(ideal, 1, p) == Approx(std::atan2(-0.3, 2.0)).margin(1e-12));
+}
+
+TEST_CASE("OOTX: a framed v15 packet decodes to the terms it carries; a flipped bit fails the CRC") {
+  std::vector<std::uint8_t> payload(43, 0);
+  auto put16 = [&](std::size_t at, std::uint16_t v) {
+    payload[at] = static_cast<std::uint8_t>(v & 0xff);
+    payload[at + 1] = static_cast<std::uint8_t>(v >> 8);
+  };
+  const std::uint32_t id = 0x40966420u;
+  for (int i = 0; i < 4; ++i) payload[2 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(id >> (8 * i));
+  const float phase1 = -0.0063782f, tilt0 = -0.050262f, curve1 = 0.19043f, gib0 = 1.6055f, ogee_mag1 = 0.1875f;
+  put16(8, to_half(phase1));
+  put16(10, to_half(tilt0));
+  put16(18, to_half(curve1));
+  put16(23, to_half(gib0));
+  put16(39, to_half(ogee_mag1));
+  payload[20] = 9;
+  payload[21] = 127;
+  payload[22] = static_cast<std::uint8_t>(-7);
+  payload[31] = 0x83;  // mode 3 with the top bit set
+
+  OotxDecoder d;
+  // Noise first: the decoder must find the preamble in the stream.
+  for (int i = 0; i < 40; ++i) d.push_bit(i % 3 == 0);
+  int packets = 0;
+  for (bool b : ootx_bits(payload))
+    if (d.push_bit(b) == OotxDecoder::Event::packet) ++packets;
+  REQUIRE(packets == 1);
+  BaseStation s;
+  REQUIRE(parse_ootx_lh2(d.payload(), s));
+  CHECK(s.id == id);
+  CHECK(s.channel == 3);
+  CHECK(s.calibration[1].phase == Approx(phase1).epsilon(1e-3));
+  CHECK(s.calibration[0].tilt == Approx(tilt0).epsilon(1e-3));
+  CHECK(s.calibration[1].curve == Approx(curve1).epsilon(1e-3));
+  CHECK(s.calibration[0].gibbous_phase == Approx(gib0).epsilon(1e-3));
+  CHECK(s.calibration[1].ogee_magnitude == Approx(ogee_mag1).epsilon(1e-3));
+  CHECK(s.up_station.isApprox(Eigen::Vector3d(9, 127, -7)));
+
+  auto bits = ootx_bits(payload);
+  bits[18 + 40] = !bits[18 + 40];  // a payload bit
+  OotxDecoder bad;
+  int bad_crc = 0, good = 0;
+  for (bool b : bits) {
+    const auto e = bad.push_bit(b);
+    bad_crc += e == OotxDecoder::Event::bad_crc;
+    good += e == OotxDecoder::Event::packet;
+  }
+  CHECK(good == 0);
+  CHECK(bad_crc == 1);
+}
+
+TEST_CASE("Half floats decode exactly") {
+  CHECK(half_to_double(0x3c00) == 1.0);
+  CHECK(half_to_double(0xc000) == -2.0);
+  CHECK(half_to_double(0x3555) == Approx(0.33325195).epsilon(1e-7));
+  CHECK(half_to_double(0x0001) == Approx(5.960464477539063e-08));
+  CHECK(std::isinf(half_to_double(0x7c00)));
+  CHECK(std::isnan(half_to_double(0x7e00)));
+}
+
+TEST_CASE("libsurvive's configuration: stations read, bad values refused with their line") {
+  const std::string text =
+      "\"lighthouse-gen\":\"0\",\n\"v\":\"0\"\n"
+      "\"lighthouse1\":{\n\"index\":\"1\",\n\"id\":\"-896227658\",\n\"mode\":\"7\",\n"
+      "\"pose\":[\"1.5\",\"-2\",\"1.25\",\"0.5\",\"0.5\",\"-0.5\",\"0.5\"],\n"
+      "\"fcalphase\":[\"0.000000\",\"-0.006275\"],\n\"fcaltilt\":[\"-0.047882\",\"0.047363\"],\n"
+      "\"fcalcurve\":[\"0.116089\",\"0.193237\"],\n\"fcalgibpha\":[\"2.046875\",\"2.251953\"],\n"
+      "\"fcalgibmag\":[\"-0.007393\",\"-0.005386\"],\n\"fcalogeephase\":[\"2.216797\",\"2.642578\"],\n"
+      "\"fcalogeemag\":[\"0.282715\",\"0.172363\"],\n\"OOTXSet\":\"1\",\n\"PositionSet\":\"1\"\n}\n"
+      "\"lighthouse0\":{\n\"index\":\"0\",\n\"mode\":\"3\",\n\"OOTXSet\":\"0\",\n\"PositionSet\":\"0\"\n}\n";
+  auto r = parse_libsurvive_config(text);
+  REQUIRE(r);
+  REQUIRE(r.value.size() == 2);
+  CHECK(r.value[0].index == 0);
+  CHECK_FALSE(r.value[0].has_pose);
+  CHECK_FALSE(r.value[0].has_calibration);
+  const BaseStation& s = r.value[1];
+  CHECK(s.channel == 7);
+  CHECK(s.id == 3398739638u);  // the signed spelling of the same 32 bits
+  CHECK(s.has_pose);
+  CHECK(s.station_world.position.isApprox(Eigen::Vector3d(1.5, -2, 1.25)));
+  CHECK(s.station_world.rotation.w() == Approx(0.5));
+  CHECK(s.station_world.rotation.y() == Approx(-0.5));
+  CHECK(s.calibration[1].phase == Approx(-0.006275));
+  CHECK(s.calibration[0].ogee_magnitude == Approx(0.282715));
+  CHECK(s.calibration[1].gibbous_magnitude == Approx(-0.005386));
+  REQUIRE(find_station(r.value, 7) == &r.value[1]);
+
+  std::string bad = text;
+  bad.replace(bad.find("\"1.25\""), 6, "\"x1.2\"");
+  auto e = parse_libsurvive_config(bad);
+  REQUIRE_FALSE(e);
+  CHECK(e.status.message().find("line 7") != std::string::npos);
+  CHECK(e.status.message().find("lighthouse1.pose[2]") != std::string::npos);
+  CHECK_FALSE(parse_libsurvive_config("\"lighthouse0\":{\n\"pose\":[\"1\"\n"));
+  CHECK_FALSE(parse_libsurvive_config("\"lighthouse0\":{\"pose\":[\"1\",\"2\"]}"));
+  CHECK_FALSE(load_libsurvive_config("/nonexistent/deixis.json"));
+}
+
+TEST_CASE("LH2 angles: the rotor phase of a hit after its sync, plane by half turn") {
+  Lh2AngleDecoder d;
+  const int channel = 5;
+  const double period = 48e6 / lh2_channel_rate_hz(channel);
+  std::uint32_t t = 4294000000u;  // across the 32-bit wrap
+  for (int i = 0; i < 5; ++i) {
+    d.on_sync({static_cast<std::uint8_t>(channel), t, false, false});
+    t += static_cast<std::uint32_t>(std::lround(period));
+  }
+  const std::uint32_t sync = t - static_cast<std::uint32_t>(std::lround(period));
+  Lh2Angle a;
+  LightPulse p;
+  p.channel = channel;
+  p.sensor = 4;
+  p.start_ticks = sync + static_cast<std::uint32_t>(std::lround(period * 0.3));
+  REQUIRE(d.on_sweep(p, a));
+  CHECK(a.plane == 0);
+  CHECK(a.phase == Approx(2 * kPi * 0.3).margin(1e-5));
+  CHECK(a.angle == Approx(2 * kPi * 0.3 - 2 * kPi / 3).margin(1e-5));
+  p.start_ticks = sync + static_cast<std::uint32_t>(std::lround(period * 0.7));
+  REQUIRE(d.on_sweep(p, a));
+  CHECK(a.plane == 1);
+  CHECK(a.angle == Approx(2 * kPi * 0.7 - 4 * kPi / 3).margin(1e-5));
+  CHECK_FALSE(a.ambiguous);
+  p.start_ticks = sync + static_cast<std::uint32_t>(std::lround(period * 0.49));
+  REQUIRE(d.on_sweep(p, a));
+  CHECK(a.ambiguous);
+  // A channel that never synced gives nothing.
+  p.channel = 6;
+  CHECK_FALSE(d.on_sweep(p, a));
+  // A sync off the rotor's period is refused.
+  CHECK_FALSE(d.on_sync({static_cast<std::uint8_t>(channel), sync + 12345u, false, false}));
+  CHECK(d.counts().bad_syncs == 1);
+}
+
+TEST_CASE("Solver: synthetic angles from calibrated stations give back the pose") {
+  std::vector<Eigen::Vector3d> points, normals;
+  make_object(points, normals);
+  const std::vector<BaseStation> stations = {station_at(0, {2.0, 2.0, 2.2}, {0, 0, 1}, true),
+                                             station_at(1, {-2.0, -1.5, 2.0}, {0, 0, 1}, true),
+                                             station_at(2, {2.0, -2.0, 2.4}, {0, 0, 1}, true)};
+  LightPoseSolver solver(LighthouseModelKind::lh2, stations, points, normals);
+  std::mt19937 rng(7);
+  int solved = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Pose truth = random_pose(rng);
+    const auto m = observe(solver, stations, points, normals, truth);
+    if (m.size() < 16) continue;
+    LightSolution sol;
+    REQUIRE(solver.solve(m.data(), m.size(), nullptr, sol));  // from the seed, no prior
+    CHECK((sol.model_world.position - truth.position).norm() < 1e-6);
+    CHECK(sol.model_world.rotation.angularDistance(truth.rotation) < 1e-6);
+    CHECK(sol.rms_rad < 1e-8);
+    ++solved;
+  }
+  CHECK(solved >= 15);
+}
+
+TEST_CASE("Solver: reflections are rejected, not averaged in; a moved station is left out") {
+  std::vector<Eigen::Vector3d> points, normals;
+  make_object(points, normals);
+  std::vector<BaseStation> stations = {station_at(0, {2.0, 2.0, 2.2}, {0, 0, 1}, true),
+                                       station_at(1, {-2.0, -1.5, 2.0}, {0, 0, 1}, true),
+                                       station_at(2, {2.0, -2.0, 2.4}, {0, 0, 1}, true)};
+  LightPoseSolver solver(LighthouseModelKind::lh2, stations, points, normals);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Pose truth = random_pose(rng);
+    auto m = observe(solver, stations, points, normals, truth);
+    if (m.size() < 24) continue;
+    for (auto& x : m) x.angle += noise(rng);
+    // The reference: the same noisy angles without the reflections.
+    LightSolution clean;
+    Pose prior = truth;
+    prior.position += Eigen::Vector3d(0.01, -0.01, 0.005);
+    REQUIRE(solver.solve(m.data(), m.size(), &prior, clean));
+    // Every seventh angle a reflection: 20 to 60 mrad off. The reference is
+    // the fit of the same noisy angles with exactly those left out.
+    std::vector<LightMeasurement> kept;
+    int corrupted = 0;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      if (i % 7 == 0) {
+        m[i].angle += (i % 2 ? 1 : -1) * (0.02 + 0.02 * (i % 3));
+        ++corrupted;
+      } else {
+        kept.push_back(m[i]);
+      }
+    }
+    LightSolution sol;
+    REQUIRE(solver.solve(kept.data(), kept.size(), &prior, clean));
+    REQUIRE(solver.solve(m.data(), m.size(), &prior, sol));
+    CHECK(sol.rejected >= corrupted);
+    CHECK((sol.model_world.position - clean.model_world.position).norm() < 1e-4);
+    CHECK(sol.model_world.rotation.angularDistance(clean.model_world.rotation) < 0.02 * kPi / 180);
+    CHECK((sol.model_world.position - truth.position).norm() < 2e-3);
+  }
+  // Station 2 moved 30 cm since its pose was measured: its angles are of the moved station.
+  std::vector<BaseStation> moved = stations;
+  moved[2].station_world.position += Eigen::Vector3d(0.3, 0.0, 0.0);
+  LightPoseSolver truth_solver(LighthouseModelKind::lh2, moved, points, normals);
+  const Pose truth = random_pose(rng);
+  const auto m = observe(truth_solver, moved, points, normals, truth);
+  LightSolution sol;
+  REQUIRE(solver.solve(m.data(), m.size(), nullptr, sol));
+  INFO("used " << sol.used << " rejected " << sol.rejected << " rms " << sol.rms_rad << " per station " << sol.station_used[0] << "/" << sol.station_used[1] << "/" << sol.station_used[2] << " n " << m.size());
+  CHECK(sol.left_out_station == 2);
+  CHECK((sol.model_world.position - truth.position).norm() < 1e-5);
+}
+
+TEST_CASE("Solver: invalid measurements are refused, not used") {
+  std::vector<Eigen::Vector3d> points, normals;
+  make_object(points, normals);
+  const std::vector<BaseStation> stations = {station_at(0, {2.0, 2.0, 2.2}, {0, 0, 1}, false)};
+  LightPoseSolver solver(LighthouseModelKind::lh2, stations, points, normals);
+  std::vector<LightMeasurement> m(10, LightMeasurement{0, 0, 0, 0.1, false, 0.0});
+  LightSolution sol;
+  m[3].angle = NAN;
+  CHECK_FALSE(solver.solve(m.data(), m.size(), nullptr, sol));
+  m[3].angle = 0.1;
+  m[4].sensor = 99;
+  CHECK_FALSE(solver.solve(m.data(), m.size(), nullptr, sol));
+  m[4].sensor = 1;
+  m[5].station = 3;
+  CHECK_FALSE(solver.solve(m.data(), m.size(), nullptr, sol));
+}
+
+TEST_CASE("Filter: the gyro carries the orientation between light poses; light pulls it back; coasting ends") {
+  PoseFilterSettings fs;
+  PoseFilter f(fs);
+  const double rate = 1.0;  // rad/s about world z (the IMU frame is the model frame here)
+  ImuSample s;
+  Pose out;
+  Pose light;
+  int fused = 0;
+  double worst = 0.0;
+  for (int i = 0; i <= 1000; ++i) {  // 4 s at 250 Hz
+    const double t = i / 250.0;
+    const Eigen::Quaterniond truth(Eigen::AngleAxisd(rate * t, Eigen::Vector3d::UnitZ()));
+    if (i % 5 == 0 && t < 2.0) {  // light at 50 Hz for 2 s, then occluded
+      light.rotation = truth;
+      light.position = Eigen::Vector3d(0.1 * t, 0, 1);
+      f.correct(light, t);
+    }
+    s.time_s = t;
+    s.ticks = static_cast<std::uint64_t>(t * 48e6);
+    s.gyro_imu = Eigen::Vector3d(0, 0, rate);
+    // At constant velocity the accelerometer reads only gravity, in the body frame.
+    s.accel_imu = truth.conjugate() * Eigen::Vector3d(0, 0, kStandardGravity);
+    if (f.predict(s, out)) {
+      ++fused;
+      if (t > 0.5) worst = std::max(worst, out.rotation.angularDistance(truth));
+      if (t > 1.0 && t < 2.0 + fs.max_coast_s - 0.01) CHECK(std::fabs(out.position.x() - 0.1 * t) < 0.003);
+    }
+  }
+  CHECK(worst < 0.01);
+  // Output stops max_coast_s after the last light pose.
+  CHECK(fused == Approx((2.0 - 0.02 + fs.max_coast_s) * 250).margin(3));
+  ImuSample bad = s;
+  bad.gyro_imu.x() = NAN;
+  CHECK_FALSE(f.predict(bad, out));
+}
+
+TEST_CASE("Tracking space: the z-up world becomes y-up; frames assemble from real pose streams") {
+  Pose p;
+  p.position = Eigen::Vector3d(1, 2, 3);
+  const Pose t = world_to_tracking_space(p);
+  CHECK(t.position.isApprox(Eigen::Vector3d(1, 3, -2)));
+  CHECK((t.rotation * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitY()));  // world up -> tracking up
+  std::vector<TrackedPose> head, wrist;
+  for (int i = 0; i < 250; ++i) {
+    TrackedPose h;
+    h.kind = TrackedPose::Kind::fused;
+    h.host_ns = 1000000000ull + static_cast<std::uint64_t>(i) * 4000000ull;
+    h.head_world.position = Eigen::Vector3d(0, 0, 1.6);
+    head.push_back(h);
+    TrackedPose w = h;
+    w.host_ns += 1000000;
+    w.head_world.position = Eigen::Vector3d(0.3, 0.2, 1.1 + 0.001 * i);
+    wrist.push_back(w);
+  }
+  const auto frames = frames_from_poses(head, wrist);
+  REQUIRE(frames.size() >= 28);
+  for (const TrackingFrame& f : frames) {
+    if (!f.head_valid) continue;
+    CHECK(f.head_world.position.isApprox(Eigen::Vector3d(0, 1.6, 0), 1e-9));
+  }
+  const TrackingFrame& f = frames[15];
+  REQUIRE(f.wrist_valid);
+  // Linear motion, interpolated at the frame time: 1.1 + 0.001 * (t - t0 - 1 ms) / 4 ms.
+  const double expected_up = 1.1 + 0.001 * ((f.time_s - 1.0) - 0.001) / 0.004;
+  CHECK(f.right_wrist_world.position.y() == Approx(expected_up).margin(1e-6));
+  CHECK(f.right_wrist_world.position.z() == Approx(-0.2).margin(1e-9));
+}
