@@ -47,14 +47,16 @@ try {
   // Play 6 s at 1x from a completion state; drop the first second (warm-up).
   await page.evaluate(() => { window.deixisViewer.setFrame(1000); window.deixisViewer.recordFrameTimes(true); window.deixisViewer.play(); });
   await page.waitForTimeout(6000);
-  const intervals = await page.evaluate(() => { const v = window.deixisViewer.recordFrameTimes(false); window.deixisViewer.pause(); return v; });
+  const { intervals, work } = await page.evaluate(() => { const v = window.deixisViewer.recordFrameTimes(false); window.deixisViewer.pause(); return v; });
+  const workSorted = work.slice(60).sort((x, y) => x - y);
   const frameNow = await page.evaluate(() => window.deixisViewer.frame);
   const steady = intervals.slice(60);
   const sorted = [...steady].sort((x, y) => x - y);
   const median = sorted[sorted.length >> 1];
   const period = 1000 / 60;
   const dropped = steady.filter((d) => d > 1.5 * period).length;
-  stats = { frames: steady.length, median, p99: sorted[Math.floor(sorted.length * 0.99)], max: sorted[sorted.length - 1], dropped };
+  stats = { frames: steady.length, median, p99: sorted[Math.floor(sorted.length * 0.99)], max: sorted[sorted.length - 1], dropped,
+    workMedian: workSorted[workSorted.length >> 1], workMax: workSorted[workSorted.length - 1] };
   T.ok(frameNow > 1000 + 150, 'playback advanced (6 s at 30 fps: about 180 frames)', String(frameNow));
   T.ok(Math.abs(median - period) < 1.5, `frames come at 60 fps (median interval ${median.toFixed(2)} ms)`);
   T.ok(dropped === 0, `no dropped frame in ${steady.length} (worst interval ${stats.max.toFixed(2)} ms)`, `${dropped} intervals over ${(1.5 * period).toFixed(1)} ms`);
@@ -63,7 +65,8 @@ try {
 }
 const load = os.loadavg().map((x) => x.toFixed(2)).join(' ');
 const line = `${new Date().toISOString()} cores=${os.cpus().length} loadavg=${load} frames=${FRAMES} load_ms=${loadMs.toFixed(0)} play_frames=${stats && stats.frames} ` +
-  `median_ms=${stats && stats.median.toFixed(2)} p99_ms=${stats && stats.p99.toFixed(2)} max_ms=${stats && stats.max.toFixed(2)} dropped=${stats && stats.dropped}\n`;
+  `median_ms=${stats && stats.median.toFixed(2)} p99_ms=${stats && stats.p99.toFixed(2)} max_ms=${stats && stats.max.toFixed(2)} dropped=${stats && stats.dropped} ` +
+  `script_median_ms=${stats && stats.workMedian.toFixed(2)} script_max_ms=${stats && stats.workMax.toFixed(2)}\n`;
 appendFileSync(path.join(out, 'performance.txt'), line);
 console.log(line.trim());
 T.finish();

@@ -292,14 +292,19 @@ function setSpeed(s) {
 }
 
 // ---- frame loop: playback advances with the clock, rendering only when something changed
-const frameTimes = { last: 0, intervals: [] };
+const frameTimes = { last: 0, intervals: [], work: [] };
 function tick(now) {
+  const workStart = frameTimes.recording ? performance.now() : 0;
   if (play.on && data) {
     const f = play.f0 + Math.floor(((now - play.t0) / 1000) * data.fps * play.speed);
     if (f >= data.rows - 1) { setFrame(data.rows - 1); pause(); } else setFrame(f);
   }
   if (stage.dirty) stage.render();
-  if (frameTimes.recording) { if (frameTimes.last) frameTimes.intervals.push(now - frameTimes.last); frameTimes.last = now; }
+  if (frameTimes.recording) {
+    if (frameTimes.last) frameTimes.intervals.push(now - frameTimes.last);
+    frameTimes.last = now;
+    frameTimes.work.push(performance.now() - workStart);  // this page's own script time in the frame
+  }
   requestAnimationFrame(tick);
 }
 
@@ -427,7 +432,13 @@ function start() {
     viewport: (k) => { const v = stage.viewport(k), r = stage.renderer.domElement.getBoundingClientRect(); return v && { x: r.left + v.x, y: r.top + v.y, w: v.w, h: v.h }; },
     render: () => stage.render(),
     set playbackPixels(n) { PLAYBACK_PIXELS = n; },
-    recordFrameTimes: (on) => { frameTimes.recording = on; if (on) { frameTimes.intervals = []; frameTimes.last = 0; } return frameTimes.intervals.slice(); },
+    /// Starts (true) or stops (false) recording requestAnimationFrame intervals and the
+    /// script time of each frame, in ms; returns {intervals, work} recorded so far.
+    recordFrameTimes: (on) => {
+      frameTimes.recording = on;
+      if (on) { frameTimes.intervals = []; frameTimes.work = []; frameTimes.last = 0; }
+      return { intervals: frameTimes.intervals.slice(), work: frameTimes.work.slice() };
+    },
   };
   performance.mark('deixis-ready');
 }

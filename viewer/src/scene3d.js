@@ -3,7 +3,7 @@
 // position handed in is in the model's convention and is converted here.
 // Materials are unlit and flat, so a colour on screen is the role's colour.
 import {
-  BoxGeometry, Color, ConeGeometry, CylinderGeometry, EdgesGeometry, GridHelper, Group, LineBasicMaterial,
+  BoxGeometry, Color, InstancedMesh, Object3D, ConeGeometry, CylinderGeometry, EdgesGeometry, GridHelper, Group, LineBasicMaterial,
   LineSegments, Matrix4, Mesh, MeshBasicMaterial, OctahedronGeometry, PerspectiveCamera, Quaternion, Scene, SphereGeometry,
   Vector3, WebGLRenderer,
 } from 'three';
@@ -15,7 +15,7 @@ const UP = new Vector3(0, 1, 0);
 const tmpA = new Vector3(), tmpB = new Vector3(), tmpQ = new Quaternion();
 const NOSE_TILT = new Quaternion().setFromAxisAngle(new Vector3(1, 0, 0), -Math.PI / 2);  // the cone's +y to the head's forward
 const unitCylinder = new CylinderGeometry(1, 1, 1, 10, 1);
-const unitSphere = new SphereGeometry(1, 16, 12);
+const unitSphere = new SphereGeometry(1, 14, 10);
 const basic = (c, extra = {}) => new MeshBasicMaterial({ color: c, ...extra });
 
 /// A rod (cylinder) from a to b (three.js coordinates), radius r.
@@ -56,31 +56,46 @@ export class RoomScene {
     this.scene.add(this.skeleton);
     this.objects = new Group();
     this.scene.add(this.objects);
-    this.bones = [];
-    this.joints = [];
     this.jointPos = [];
     this.p = { head: new Vector3(), hand: new Vector3(), tip: new Vector3(), target: new Vector3() };
   }
 
-  /// The skeleton's topology: parent index per joint (-1: root).
+  /// The skeleton's topology: parent index per joint (-1: root). Joints and
+  /// bones are two instanced meshes: two draw calls whatever the skeleton.
   setSkeleton(parents) {
     this.skeleton.clear();
     this.parents = parents;
-    const m = basic(palette.skeleton);
-    this.joints = parents.map(() => { const s = new Mesh(unitSphere, m); s.scale.setScalar(0.025); this.skeleton.add(s); return s; });
     this.jointPos = parents.map(() => new Vector3());
-    this.bones = parents.map((p) => { if (p < 0) return null; const b = new Mesh(unitCylinder, m); this.skeleton.add(b); return b; });
+    if (!parents.length) { this.jointMesh = this.boneMesh = null; return; }
+    const m = basic(palette.skeleton);
+    this.jointMesh = new InstancedMesh(unitSphere, m, parents.length);
+    this.boneMesh = new InstancedMesh(unitCylinder, m, parents.length);
+    for (const mesh of [this.jointMesh, this.boneMesh]) { mesh.frustumCulled = false; this.skeleton.add(mesh); }
+    this.placer = new Object3D();
   }
 
   /// Joint positions, Float64Array(3 * joints), model convention (the BVH's coordinates after its axes).
   setJoints(pos, zSign) {
-    for (let j = 0; j < this.joints.length; ++j) {
+    if (!this.jointMesh) return;
+    const o = this.placer;
+    for (let j = 0; j < this.jointPos.length; ++j) {
       setPoint(this.jointPos[j], pos[3 * j], pos[3 * j + 1], zSign * pos[3 * j + 2]);
-      this.joints[j].position.copy(this.jointPos[j]);
+      o.position.copy(this.jointPos[j]);
+      o.quaternion.identity();
+      o.scale.setScalar(0.025);
+      o.updateMatrix();
+      this.jointMesh.setMatrixAt(j, o.matrix);
     }
-    for (let j = 0; j < this.bones.length; ++j) {
-      if (this.bones[j]) placeRod(this.bones[j], this.jointPos[this.parents[j]], this.jointPos[j], 0.014);
+    for (let j = 0; j < this.jointPos.length; ++j) {
+      const p = this.parents[j];
+      if (p < 0) { o.scale.setScalar(0); o.updateMatrix(); this.boneMesh.setMatrixAt(j, o.matrix); continue; }
+      placeRod(o, this.jointPos[p], this.jointPos[j], 0.014);
+      if (!o.visible) { o.visible = true; o.scale.setScalar(0); }
+      o.updateMatrix();
+      this.boneMesh.setMatrixAt(j, o.matrix);
     }
+    this.jointMesh.instanceMatrix.needsUpdate = true;
+    this.boneMesh.instanceMatrix.needsUpdate = true;
   }
 
   /// The floor's height (model y).
