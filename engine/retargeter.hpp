@@ -123,8 +123,39 @@ class Retargeter {
   }
 
   /// One frame: user tracking and the two targets (each in its own room).
+  /// The frame's critical path is the network: before it, the new user row
+  /// and its AngleNet products (once per frame; the window keeps the older
+  /// ones); the gating only when a window's target features changed; after
+  /// it, the avatar's next row and its products.
   StepStatus step(const TrackingSample_world& user, const Eigen::Vector3f& user_target_world,
                   const Eigen::Vector3f& avatar_target_world) noexcept {
+    const StepStatus status = begin_step(user, user_target_world, avatar_target_world);
+    if (status != StepStatus::ok) return status;
+    if (gate_pending_) {
+      const GateArgs g = gate_args();
+      kernels_->gate(model_->packed, &g, 1);
+    }
+    const ForwardArgs f = forward_args();
+    kernels_->forward(model_->packed, &f, 1);
+    finish_step();
+    return StepStatus::ok;
+  }
+
+  const AvatarEffectors& effectors() const noexcept { return effectors_; }
+  const RetargeterConfig& config() const noexcept { return config_; }
+  const ModelWeights& model() const noexcept { return *model_; }
+  bool mirrored() const noexcept { return mirror_; }
+  /// The current windows (one column per frame, oldest first), for inspection.
+  const InputWindow& user_window() const noexcept { return user_window_; }
+  const InputWindow& avatar_window() const noexcept { return avatar_window_; }
+
+ private:
+  friend class RetargeterBatch;  // steps many Retargeters through one batched kernel call
+
+  /// step() before the network: checks, transition, the user row and its
+  /// products, and whether the gates must be recomputed (gate_pending_).
+  StepStatus begin_step(const TrackingSample_world& user, const Eigen::Vector3f& user_target_world,
+                        const Eigen::Vector3f& avatar_target_world) noexcept {
     if (!setup_ok_) return StepStatus::rejected_invalid_setup;
     if (!finite(user) || !user_target_world.allFinite() || !avatar_target_world.allFinite())
       return StepStatus::rejected_non_finite;
@@ -147,8 +178,11 @@ class Retargeter {
     }
 
     const DeicticAction action = choose_action(user_target);
+    pending_action_ = action;
+    pending_avatar_target_root_ = avatar_target;
     const InputRow user_row = make_input_row(pose, user_target, network_scale(action, config_.user_scale));
     const float avatar_net_scale = network_scale(action, config_.avatar_scale);
+    pending_avatar_net_scale_ = avatar_net_scale;
     if (!started_) {
       // Before 20 frames exist: the first user row repeated, and the avatar
       // in the same first pose (sized to the avatar) seen against its target.
@@ -159,38 +193,53 @@ class Retargeter {
       avatar_pose.head *= ratio;
       avatar_pose.fingertip *= ratio;
       avatar_window_.colwise() = make_input_row(avatar_pose, avatar_target, avatar_net_scale).transpose();
-      angle_layer0_products(model_->angle_net, user_window_.col(0).head<kAngleInputs>(), products_user_.col(0));
-      angle_layer0_products(model_->angle_net, avatar_window_.col(0).head<kAngleInputs>(), products_avatar_.col(0));
+      kernels_->angle_products(model_->packed, user_window_.col(0).data(), products_user_.col(0).data());
+      kernels_->angle_products(model_->packed, avatar_window_.col(0).data(), products_avatar_.col(0).data());
       products_user_.colwise() = AngleProducts(products_user_.col(0));
       products_avatar_.colwise() = AngleProducts(products_avatar_.col(0));
       gates_valid_ = false;
     } else {
       push(user_window_, user_row);
       shift(products_user_);
-      angle_layer0_products(model_->angle_net, user_row.head<kAngleInputs>().transpose(),
-                            products_user_.col(kWindowFrames - 1));
+      kernels_->angle_products(model_->packed, user_row.data(), products_user_.col(kWindowFrames - 1).data());
     }
 
+    gate_pending_ = false;
     // The gating only sees the windows' target features: while neither
     // target moves (most frames), the gates are the previous frame's exactly.
     if (!gates_valid_ ||
         user_window_.middleRows<kTargetInputs>(kTargetFeatureOffset) != gated_user_targets_ ||
         avatar_window_.middleRows<kTargetInputs>(kTargetFeatureOffset) != gated_avatar_targets_) {
-      gate_windows(*model_, user_window_, avatar_window_, gate_user_, gate_avatar_, scratch_);
+      gate_pending_ = true;
       gated_user_targets_ = user_window_.middleRows<kTargetInputs>(kTargetFeatureOffset);
       gated_avatar_targets_ = avatar_window_.middleRows<kTargetInputs>(kTargetFeatureOffset);
       gates_valid_ = true;
     }
+    return StepStatus::ok;
+  }
 
+  GateArgs gate_args() noexcept {
+    return {user_window_.data(), avatar_window_.data(), gate_user_.data(), gate_avatar_.data()};
+  }
+
+  ForwardArgs forward_args() noexcept {
+    return {products_user_.data(), products_avatar_.data(), gate_user_.data(), gate_avatar_.data(),
+            avatar_window_(kScaleOffset, kWindowFrames - 1), effectors_.y.data()};
+  }
+
+  /// step() after the network (effectors_.y holds y_t): the avatar's next
+  /// row and its products, the effectors.
+  void finish_step() noexcept {
+    const DeicticAction action = pending_action_;
+    const Eigen::Vector3f& avatar_target = pending_avatar_target_root_;
+    const float avatar_net_scale = pending_avatar_net_scale_;
+    const RootFrame& ar = config_.avatar_root_world;
     NetworkOutput& y = effectors_.y;
-    forward_from_products(*model_, products_user_, products_avatar_, gate_user_, gate_avatar_,
-                          avatar_window_(kScaleOffset, kWindowFrames - 1), y, scratch_);
     if (action == DeicticAction::pointing) apply_pointing_scale(y, config_.avatar_scale);
     const InputRow avatar_row = avatar_row_from_output(y, avatar_target, avatar_net_scale);
     push(avatar_window_, avatar_row);
     shift(products_avatar_);
-    angle_layer0_products(model_->angle_net, avatar_row.head<kAngleInputs>().transpose(),
-                          products_avatar_.col(kWindowFrames - 1));
+    kernels_->angle_products(model_->packed, avatar_row.data(), products_avatar_.col(kWindowFrames - 1).data());
     if (mirror_) mirror_output_sagittal(y);
 
     effectors_.action = action;
@@ -206,18 +255,9 @@ class Retargeter {
     effectors_.fingertip_position_world = ar.point_to_world(r.fingertip_position_root);
     effectors_.head_rotation_world = (avatar_yaw * r.head_rotation_root).normalized();
     effectors_.hand_rotation_world = (avatar_yaw * r.hand_rotation_root).normalized();
-    return StepStatus::ok;
   }
 
-  const AvatarEffectors& effectors() const noexcept { return effectors_; }
-  const RetargeterConfig& config() const noexcept { return config_; }
-  const ModelWeights& model() const noexcept { return *model_; }
-  bool mirrored() const noexcept { return mirror_; }
-  /// The current windows (one column per frame, oldest first), for inspection.
-  const InputWindow& user_window() const noexcept { return user_window_; }
-  const InputWindow& avatar_window() const noexcept { return avatar_window_; }
 
- private:
   static bool finite(const TrackingSample_world& s) noexcept {
     return s.head_position.allFinite() && s.head_rotation.coeffs().allFinite() && s.hand_position.allFinite() &&
            s.hand_rotation.coeffs().allFinite() && s.fingertip_position.allFinite();
@@ -254,7 +294,12 @@ class Retargeter {
   bool gates_valid_ = false;
   Eigen::Matrix<float, kTargetInputs, kWindowFrames> gated_user_targets_, gated_avatar_targets_;
   WindowGate gate_user_, gate_avatar_;
-  ForwardScratch scratch_;
+  // Between begin_step() and finish_step().
+  bool gate_pending_ = false;
+  DeicticAction pending_action_ = DeicticAction::pointing;
+  Eigen::Vector3f pending_avatar_target_root_ = Eigen::Vector3f::Zero();
+  float pending_avatar_net_scale_ = 1.0f;
+  const NetworkKernels* kernels_ = &best_network_kernels();  // chosen once, at start-up
   AvatarEffectors effectors_;
 };
 

@@ -6,3 +6,5 @@ deixis_add_test(engine_realtime_test SOURCES realtime_test.cpp ${PROJECT_SOURCE_
 target_include_directories(engine_realtime_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 deixis_add_test(engine_kernels_test SOURCES kernels_test.cpp LIBS deixis::engine deixis::weights)
 target_include_directories(engine_kernels_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+deixis_add_test(engine_retargeter_batch_test SOURCES retargeter_batch_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp LIBS deixis::engine deixis::weights ${CMAKE_DL_LIBS} Threads::Threads)
+target_include_directories(engine_retargeter_batch_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

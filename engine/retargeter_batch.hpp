@@ -1,0 +1,135 @@
+#pragma once
+// Many avatars sharing one model, stepped together (a social scene, a
+// server): each avatar is a Retargeter, and one step() runs every avatar's
+// network stage in one batched kernel call, so the per-avatar
+// matrix-vector products of the GRUs become small matrix-matrix products
+// (kernels/network_kernels.hpp: blocks of avatars in lockstep, one load of
+// each weight column for the whole block). Each avatar's output equals a lone
+// Retargeter's on the same input to float rounding (a block sums in another
+// order: tests/engine/retargeter_batch_test.cpp).
+//
+// Capacity is fixed at construction (all memory is allocated then); avatars
+// join (add) and leave (remove) between frames without allocating; step()
+// allocates nothing, takes no lock and throws nothing. Not thread-safe: one
+// batch per thread (two batches on two cores scale independently).
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "kernels/kernel_table.hpp"
+#include "retargeter.hpp"
+
+namespace deixis {
+
+class RetargeterBatch {
+ public:
+  /// An avatar's handle: its slot, stable while it stays in the batch.
+  using AvatarId = int;
+  static constexpr AvatarId kNoAvatar = -1;
+
+  /// `model` is shared read-only by every avatar of the batch.
+  RetargeterBatch(std::shared_ptr<const ModelWeights> model, int capacity)
+      : model_(std::move(model)), slots_(static_cast<std::size_t>(capacity > 0 ? capacity : 0)) {
+    gate_args_.resize(slots_.size());
+    forward_args_.resize(slots_.size());
+    in_step_.resize(slots_.size());
+  }
+
+  int capacity() const noexcept { return static_cast<int>(slots_.size()); }
+  int size() const noexcept { return size_; }
+
+  /// A new avatar with its own configuration (roots, scales, hand); kNoAvatar
+  /// when the batch is full or has no model. Between frames; no allocation.
+  AvatarId add(const RetargeterConfig& config) noexcept {
+    if (model_ == nullptr) return kNoAvatar;
+    for (std::size_t k = 0; k < slots_.size(); ++k) {
+      Slot& s = slots_[k];
+      if (s.avatar) continue;
+      s.avatar.emplace(model_, config);
+      s.has_input = false;
+      s.status = StepStatus::ok;
+      ++size_;
+      return static_cast<AvatarId>(k);
+    }
+    return kNoAvatar;
+  }
+
+  /// The avatar leaves; its id may be reused by a later add(). Between frames.
+  void remove(AvatarId id) noexcept {
+    if (!contains(id)) return;
+    slots_[static_cast<std::size_t>(id)].avatar.reset();
+    --size_;
+  }
+
+  bool contains(AvatarId id) const noexcept {
+    return id >= 0 && id < capacity() && slots_[static_cast<std::size_t>(id)].avatar.has_value();
+  }
+
+  /// This frame's input for one avatar (as Retargeter::step takes it). An
+  /// avatar without input this frame is not stepped (its last output stands).
+  void set_input(AvatarId id, const TrackingSample_world& user, const Eigen::Vector3f& user_target_world,
+                 const Eigen::Vector3f& avatar_target_world) noexcept {
+    if (!contains(id)) return;
+    Slot& s = slots_[static_cast<std::size_t>(id)];
+    s.user = user;
+    s.user_target_world = user_target_world;
+    s.avatar_target_world = avatar_target_world;
+    s.has_input = true;
+  }
+
+  /// One frame for every avatar that has an input: each avatar's own work
+  /// (features, windows), then the gating of the avatars whose targets
+  /// moved in one call, the rest of the network of all of them in one call,
+  /// then each avatar's autoregressive row and effectors. Inputs are consumed.
+  void step() noexcept {
+    int stepping = 0, gating = 0;
+    for (std::size_t k = 0; k < slots_.size(); ++k) {
+      Slot& s = slots_[k];
+      if (!s.avatar || !s.has_input) continue;
+      s.has_input = false;
+      Retargeter& r = *s.avatar;
+      s.status = r.begin_step(s.user, s.user_target_world, s.avatar_target_world);
+      if (s.status != StepStatus::ok) continue;
+      if (r.gate_pending_) gate_args_[static_cast<std::size_t>(gating++)] = r.gate_args();
+      forward_args_[static_cast<std::size_t>(stepping)] = r.forward_args();
+      in_step_[static_cast<std::size_t>(stepping++)] = &r;
+    }
+    if (stepping == 0) return;
+    const NetworkKernels& kern = *in_step_[0]->kernels_;
+    if (gating > 0) kern.gate(model_->packed, gate_args_.data(), gating);
+    kern.forward(model_->packed, forward_args_.data(), stepping);
+    for (int k = 0; k < stepping; ++k) in_step_[static_cast<std::size_t>(k)]->finish_step();
+  }
+
+  /// The last step's result for one avatar (rejected_invalid_setup for an id
+  /// not in the batch).
+  StepStatus status(AvatarId id) const noexcept {
+    return contains(id) ? slots_[static_cast<std::size_t>(id)].status : StepStatus::rejected_invalid_setup;
+  }
+
+  /// The avatar itself (effectors, windows, config); `id` must be in the batch.
+  const Retargeter& avatar(AvatarId id) const noexcept { return *slots_[static_cast<std::size_t>(id)].avatar; }
+  const AvatarEffectors& effectors(AvatarId id) const noexcept { return avatar(id).effectors(); }
+
+ private:
+  struct Slot {
+    std::optional<Retargeter> avatar;
+    bool has_input = false;
+    StepStatus status = StepStatus::ok;
+    TrackingSample_world user;
+    Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();
+    Eigen::Vector3f avatar_target_world = Eigen::Vector3f::Zero();
+  };
+
+  std::shared_ptr<const ModelWeights> model_;
+  std::vector<Slot> slots_;
+  int size_ = 0;
+  // Per-frame argument lists, sized to the capacity once.
+  std::vector<GateArgs> gate_args_;
+  std::vector<ForwardArgs> forward_args_;
+  std::vector<Retargeter*> in_step_;
+};
+
+}  // namespace deixis
