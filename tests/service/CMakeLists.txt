@@ -12,3 +12,20 @@ add_test(NAME service_two_sites_lossless COMMAND service_two_sites_test "lossles
 add_test(NAME service_two_sites_flood COMMAND service_two_sites_test "a flood*")
 add_test(NAME service_two_sites_faults COMMAND service_two_sites_test "10 %*")
 set_tests_properties(service_two_sites_test PROPERTIES DISABLED TRUE)
+
+# Short libFuzzer runs of the service parsers (DEIXIS_FUZZ=ON with clang), from generated seeds.
+if(TARGET deixis_service_fuzz_seeds)
+  set(seed_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz_seeds)
+  add_test(NAME service_fuzz_seeds COMMAND deixis_service_fuzz_seeds ${seed_dir})
+  set_tests_properties(service_fuzz_seeds PROPERTIES FIXTURES_SETUP service_fuzz_seeds)
+  foreach(target ${DEIXIS_SERVICE_FUZZ_TARGETS})
+    set(scratch ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scratch_${target})
+    file(MAKE_DIRECTORY ${scratch})
+    add_test(NAME fuzz_service_${target}_short
+             COMMAND fuzz_service_${target} -runs=20000 -seed=1 -max_len=4096 ${scratch} ${seed_dir}/${target})
+    set_tests_properties(fuzz_service_${target}_short PROPERTIES FIXTURES_REQUIRED service_fuzz_seeds)
+  endforeach()
+endif()
+deixis_add_test(service_deixisd_process_test SOURCES deixisd_process_test.cpp LIBS deixis_service)
+target_include_directories(service_deixisd_process_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(service_deixisd_process_test deixisd)
