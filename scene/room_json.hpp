@@ -50,7 +50,10 @@ class StrictRoomSax : public nlohmann::json_sax<nlohmann::json> {
   bool end_array() override { return close(); }
   bool key(string_t& k) override {
     Frame& f = stack_.back();
-    if (f.node->contains(k)) return fail(path() + (path().empty() ? "" : ": ") + "key '" + k + "' appears twice");
+    if (f.node->contains(k)) {
+      const std::string where = path(false);
+      return fail(where + (where.empty() ? "" : ": ") + "key '" + k + "' appears twice");
+    }
     f.key = k;
     return true;
   }
@@ -90,8 +93,8 @@ class StrictRoomSax : public nlohmann::json_sax<nlohmann::json> {
   }
   bool open(json value) {
     if (static_cast<int>(stack_.size()) >= kMaxRoomJsonDepth)
-      return fail(path() + (path().empty() ? "" : ": ") + "nested deeper than " + std::to_string(kMaxRoomJsonDepth) +
-                  " levels");
+      return fail(path(true) + (path(true).empty() ? "" : ": ") + "nested deeper than " +
+                  std::to_string(kMaxRoomJsonDepth) + " levels");
     json* node = place(std::move(value));
     stack_.push_back(Frame{node, std::string()});
     return true;
@@ -100,11 +103,14 @@ class StrictRoomSax : public nlohmann::json_sax<nlohmann::json> {
     stack_.pop_back();
     return true;
   }
-  std::string path() const {
+  // Where the parser is: "objects[2].box". The innermost container's last
+  // key or element is included only when `with_last` (a value being opened there).
+  std::string path(bool with_last) const {
     std::string p;
     for (const Frame& f : stack_) {
+      if (&f == &stack_.back() && !with_last) break;
       if (f.node->is_array()) {
-        if (&f != &stack_.back()) p += "[" + std::to_string(f.node->size() - 1) + "]";
+        if (!f.node->empty()) p += "[" + std::to_string(f.node->size() - (&f == &stack_.back() ? 0 : 1)) + "]";
       } else if (!f.key.empty()) {
         p += (p.empty() ? "" : ".") + f.key;
       }

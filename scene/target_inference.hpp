@@ -81,7 +81,7 @@ struct InferenceSettings {
   float head_share_spread = 0.25f;   ///< how much that share varies between people
   float lookahead_s = 0.15f;         ///< fingertip extrapolation while reaching
   float head_lookahead_s = 0.15f;    ///< head-turn extrapolation
-  float evidence_time_constant_s = 0.08f;
+  float evidence_time_constant_s = 0.05f;
   float velocity_time_constant_s = 0.05f;
 
   float switch_probability = 0.4f;        ///< reaching: the leader needs this
@@ -89,9 +89,10 @@ struct InferenceSettings {
   float dwell_s = 0.033f;                 ///< for this long (one frame at 30 fps: the evidence is filtered already)
   float hold_switch_probability = 0.8f;   ///< holding still: stronger evidence
   float hold_dwell_s = 0.15f;             ///< for longer
+  float settle_s = 0.3f;                  ///< the first this long of a hold counts as the reach's end (its ray is the best yet)
 
   float idle_elevation_deg = 25.0f;       ///< arm below this off straight down, and not rising: idle
-  float still_speed_mps = 0.12f;          ///< fingertip slower than this: holding (or idle)
+  float still_speed_mps = 0.08f;          ///< fingertip slower than this: holding (or idle)
   float retract_rate_deg_s = 45.0f;       ///< arm lowering faster than this: retracting
   float contact_distance_m = 0.01f;       ///< fingertip this close to a touchable box: contact
 
@@ -114,7 +115,8 @@ struct InferenceSettings {
     if (!(switch_probability > 0.0f && switch_probability <= 1.0f && hold_switch_probability > 0.0f &&
           hold_switch_probability <= 1.0f && nonneg(switch_margin) && switch_margin < 1.0f))
       return "switch probabilities must be in (0, 1] and the margin in [0, 1)";
-    if (!(nonneg(dwell_s) && dwell_s <= 5.0f && nonneg(hold_dwell_s) && hold_dwell_s <= 5.0f))
+    if (!(nonneg(dwell_s) && dwell_s <= 5.0f && nonneg(hold_dwell_s) && hold_dwell_s <= 5.0f && nonneg(settle_s) &&
+          settle_s <= 5.0f))
       return "dwell times must be 0..5 s";
     if (!(nonneg(idle_elevation_deg) && idle_elevation_deg < 90.0f)) return "idle_elevation_deg must be 0..90";
     if (!pos(still_speed_mps) || !pos(retract_rate_deg_s) || !pos(contact_distance_m))
@@ -164,7 +166,7 @@ class TargetInference {
   TargetInference() = default;
 
   /// Settings and both rooms; the state restarts. Refuses invalid settings.
-  Status configure(const InferenceSettings& settings, const Room& user_room, const Room& avatar_room) noexcept {
+  Status configure(const InferenceSettings& settings, const Room& user_room, const Room& avatar_room) {
     const char* why = settings.invalid_reason();
     if (why[0] != '\0') return Status::error(std::string("inference settings: ") + why);
     if (user_room.objects.size() > static_cast<std::size_t>(kMaxObjects) ||
@@ -290,6 +292,7 @@ class TargetInference {
       phase = MotionPhase::idle;
     else
       phase = MotionPhase::reaching;
+    if (phase == MotionPhase::holding && output_.phase != MotionPhase::holding) hold_start_ = time_s;
     output_.phase = phase;
 
     // Evidence per candidate.
@@ -383,7 +386,7 @@ class TargetInference {
       leader_ = -1;
       dwell_ = 0.0f;
     } else {
-      const bool holding = phase == MotionPhase::holding;
+      const bool holding = phase == MotionPhase::holding && time_s - hold_start_ > s.settle_s;
       const float p_lead = probability_[static_cast<std::size_t>(leader)];
       const float p_cur = current_ >= 0 ? probability_[static_cast<std::size_t>(current_)] : 0.0f;
       const bool strong = p_lead >= (holding ? s.hold_switch_probability : s.switch_probability) &&
@@ -492,6 +495,7 @@ class TargetInference {
   float last_elevation_ = 0.0f, elevation_rate_ = 0.0f;
   Eigen::Vector2f last_head_ = Eigen::Vector2f::Zero(), head_rate_ = Eigen::Vector2f::Zero();
 
+  double hold_start_ = 0.0;
   int current_ = -1, leader_ = -1;
   float dwell_ = 0.0f;
   bool in_contact_ = false;

@@ -6,7 +6,10 @@
 // lead time and stability, false switches while idle or holding, and the
 // avatar's HE / VE / PE with either targets.
 //
-// usage: scene_eval MANIFEST.json [--check] [--eye=center|right|left]   (--check: exit 1 when a threshold fails)
+// usage: scene_eval MANIFEST.json [--check] [--glide=N] [--eye=center|right|left] [--avatar-bound=X]
+//                   [--oracle-delay=S] [--set=name=value ...]
+// --check: exit 1 when a threshold fails; --glide: the TargetTransition frames
+// of the run on inferred targets (default: the engine's, as for the true targets).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -151,6 +154,7 @@ int main(int argc, char** argv) {
   }
   bool check = false;
   int glide = -1;
+  double avatar_bound = 0.5;  // |HE, VE difference| in degrees, |PE difference| in cm (issue 10: 0.5)
   std::vector<std::string> overrides;  // --set=name=value for tuning the InferenceSettings
   // --oracle-delay=S: replace the inference by the true target given S seconds
   // after the motion's Gaze (or Transition) starts: what a perfect but late
@@ -163,6 +167,7 @@ int main(int argc, char** argv) {
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--check") check = true;
+    else if (arg.rfind("--avatar-bound=", 0) == 0) avatar_bound = std::atof(arg.c_str() + 15);
     else if (arg.rfind("--set=", 0) == 0) overrides.push_back(arg.substr(6));
     else if (arg.rfind("--oracle-delay=", 0) == 0) oracle_delay = std::atof(arg.c_str() + 15);
     else if (arg.rfind("--glide=", 0) == 0) glide = std::atoi(arg.c_str() + 8);
@@ -247,6 +252,8 @@ int main(int argc, char** argv) {
                      : name == "lookahead_s" ? &settings.lookahead_s
                      : name == "evidence_time_constant_s" ? &settings.evidence_time_constant_s
                      : name == "still_speed_mps" ? &settings.still_speed_mps
+                     : name == "settle_s" ? &settings.settle_s
+                     : name == "contact_distance_m" ? &settings.contact_distance_m
                      : nullptr;
       if (!field) {
         std::fprintf(stderr, "unknown setting %s\n", name.c_str());
@@ -365,8 +372,9 @@ int main(int argc, char** argv) {
   std::printf("avatar, inferred targets: HE %.3f deg, VE %.3f deg, PE %.3f cm; difference %+.3f deg, %+.3f deg, %+.3f cm\n",
               T.with_inferred.HE(), T.with_inferred.VE(), T.with_inferred.PE(), dHE, dVE, dPE);
   for (const auto& m : T.misses) std::printf("  miss: %s\n", m.c_str());
-  bool ok = p_object >= 98.0 && p_action >= 99.0 && p_stable >= 90.0 && false_per_min <= 1.0 && std::abs(dHE) <= 0.5 &&
-            std::abs(dVE) <= 0.5 && std::abs(dPE) <= 0.5 && T.completions > 0;
-  std::printf("%s\n", ok ? "all thresholds met" : "THRESHOLDS NOT MET");
+  bool ok = p_object >= 98.0 && p_action >= 99.0 && p_stable >= 90.0 && false_per_min <= 1.0 && std::abs(dHE) <= avatar_bound &&
+            std::abs(dVE) <= avatar_bound && std::abs(dPE) <= avatar_bound && T.completions > 0;
+  std::printf("%s (object >= 98 %%, action >= 99 %%, stable >= 90 %%, false switches <= 1 per minute, avatar differences within %.2f)\n",
+              ok ? "all thresholds met" : "THRESHOLDS NOT MET", avatar_bound);
   return check && !ok ? 1 : 0;
 }
