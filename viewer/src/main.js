@@ -60,6 +60,8 @@ function buildPage() {
     ['target', palette.target, '◆'], ['eye-fingertip ray', palette.ray, '—'], ['avatar skeleton', palette.skeleton, '●—'], ['room object', palette.object, '▢']]) {
     ui.legend.append(h('span', {}, h('b', { style: `color:${css(c)}`, text: shape }), ` ${name}`));
   }
+  ui.legend.append(h('span', { class: 'legend-timeline' }, 'timeline: ', h('b', { style: `color:${css(palette.head)};opacity:.5`, text: '▬' }), ' pointing ',
+    h('b', { style: `color:${css(palette.target)};opacity:.6`, text: '▬' }), ' touching ', h('b', { text: '▲' }), ' completion state ', h('b', { text: '|' }), ' gaze, begin, end'));
   ui.play = h('button', { id: 'play', type: 'button', 'aria-label': 'Play', text: '▶ play' });
   ui.speed = h('select', { id: 'speed', 'aria-label': 'Playback speed' },
     ...[0.25, 0.5, 1, 2, 4].map((s) => h('option', { value: String(s), text: `${s}x` })));
