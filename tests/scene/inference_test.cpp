@@ -9,6 +9,8 @@
 
 #include "scene/target_inference.hpp"
 #include "support/alloc_counter.hpp"
+#include "scene/room_json.hpp"
+#include "support/demo_session_acts.hpp"
 #include "support/synthetic_session.hpp"
 
 using namespace deixis;
@@ -246,4 +248,28 @@ TEST_CASE("the per-frame inference and room updates allocate nothing, lock nothi
   CHECK(allocations == 0);
   CHECK(locks == 0);
   CHECK(targets > 0);
+}
+
+TEST_CASE("the example rooms give the demo session's own targets at its completion states", "[scene][inference][examples]") {
+  const auto user_room = load_room(std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-user-room.json");
+  const auto avatar_room = load_room(std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-avatar-room.json");
+  REQUIRE(user_room.status.message() == "");
+  REQUIRE(avatar_room.status.message() == "");
+  // The session of examples/demo-session.csv, as make_demo_session writes it.
+  RootFrame user_root;
+  user_root.origin_world = Vector3f(0.0f, 1.6f, 0.0f);
+  const auto frames = testing::synthetic_session(testing::demo_session_acts(), user_root, RootFrame{}, 1.0f);
+  TargetInference inference;
+  REQUIRE(inference.configure(InferenceSettings{}, user_room.value, avatar_room.value));
+  int completions = 0;
+  for (const auto& f : frames) {
+    const InferredTarget& r = inference.update(f.time, head_of(f), f.user.fingertip_position);
+    if (!f.completion_state) continue;
+    ++completions;
+    INFO("t=" << f.time << " inferred " << r.user_object_id);
+    CHECK((r.user_target_world - f.user_target_world).norm() < 0.002f);
+    CHECK((r.avatar_target_world - f.avatar_target_world).norm() < 0.002f);
+    CHECK(r.match == (std::string(r.user_object_id) == "lamp" ? MatchKind::by_label : MatchKind::by_id));
+  }
+  CHECK(completions == 5);
 }
