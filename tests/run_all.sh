@@ -13,7 +13,7 @@ jobs="${DEIXIS_JOBS:-2}"
 
 packages=(cmake make g++ clang libclang-rt-dev pkg-config libeigen3-dev nlohmann-json3-dev catch2
           libbenchmark-dev libhidapi-dev libusb-1.0-0-dev zlib1g-dev python3 python3-torch python3-numpy
-          python3-scipy nodejs chromium)
+          python3-scipy nodejs chromium mono-mcs mono-runtime)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
