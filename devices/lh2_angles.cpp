@@ -7,6 +7,11 @@
 
 namespace deixis::devices {
 
+namespace {
+// The period follows each turn with this weight: the rotor's rate drifts slowly, sync times are exact.
+constexpr double kPeriodWeight = 0.1;
+}  // namespace
+
 double lh2_channel_rate_hz(int channel) {
   // Valve's channel rates (the rotor rates a Lighthouse 2 station runs at per channel).
   static constexpr double rates[kLh2Channels] = {50.0521, 50.1567, 50.3673, 50.5796, 50.6864, 50.9014,
@@ -39,7 +44,7 @@ bool Lh2AngleDecoder::on_sync(const LightSync& sync) {
       return false;
     }
     if (turns == 1.0) {
-      c.period = c.period > 0.0 ? 0.9 * c.period + 0.1 * delta : static_cast<double>(delta);
+      c.period = c.period > 0.0 ? (1.0 - kPeriodWeight) * c.period + kPeriodWeight * delta : static_cast<double>(delta);
     } else {
       c.decoder.reset();  // missed syncs are missing OOTX bits
     }

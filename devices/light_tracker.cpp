@@ -111,27 +111,37 @@ void LightTracker::solve(std::uint64_t now) {
   if (newest <= last_solve_ticks_ || static_cast<int>(n) < settings_.solver.min_measurements) return;
   last_solve_ticks_ = newest;
   ++counts_.solves;
-  if (!have_pose_) ++counts_.seeds;
+  // Until a pose is confirmed (three stations agree, or confirm_s of solves
+  // went by) every solve seeds afresh: two stations alone cannot show that one
+  // of them moved, and a wrong first pose must not become the prior.
+  const bool from_prior = have_pose_ && confirmed_;
+  if (!from_prior) ++counts_.seeds;
   LightSolution sol;
   // A station found inconsistent stays out; every 200 solves it is given another chance.
   if (excluded_ != 0 && ++solves_since_exclusion_ >= 200) excluded_ = 0;
-  if (!solver_.solve(batch_.data(), n, have_pose_ ? &last_.model_world : nullptr, sol, excluded_)) {
+  if (!solver_.solve(batch_.data(), n, from_prior ? &last_.model_world : nullptr, sol, excluded_)) {
     ++counts_.solve_failures;
     // A failed solve from the last pose: seed afresh next time.
-    have_pose_ = false;
+    have_pose_ = confirmed_ = false;
     return;
   }
+  if (!have_pose_) first_seed_ticks_ = now;
   // A pose the device could not have reached since the last one (a bad fit of
   // few angles, a reflection the outlier test could not see) is dropped; after
   // several in a row the last pose is the suspect and the next solve seeds afresh.
-  if (have_pose_) {
+  if (from_prior) {
     const double dt = std::max(1e-3, (now - last_light_ticks_) / kTicksPerSecond);
     const double moved = (sol.model_world.position - last_.model_world.position).norm();
     const double turned = sol.model_world.rotation.angularDistance(last_.model_world.rotation);
-    if (moved > settings_.max_speed_mps * dt + settings_.jump_margin_m || turned > settings_.max_turn_radps * dt + 0.1) {
+    // With the IMU filter running, the prediction knows the motion: a pose far from it is a bad fit.
+    Pose predicted;
+    const bool gated = settings_.fuse_imu && have_imu_ && filter_.current(predicted) && filter_.light_age_s() < 0.1 &&
+                       (sol.model_world.position - predicted.position).norm() > settings_.filter_gate_m;
+    if (gated || moved > settings_.max_speed_mps * dt + settings_.jump_margin_m ||
+        turned > settings_.max_turn_radps * dt + 0.1) {
       ++counts_.jumps_rejected;
       if (++consecutive_jumps_ >= 8) {
-        have_pose_ = false;
+        have_pose_ = confirmed_ = false;
         consecutive_jumps_ = 0;
       }
       return;
@@ -146,6 +156,12 @@ void LightTracker::solve(std::uint64_t now) {
   have_pose_ = true;
   last_ = sol;
   last_light_ticks_ = now;
+  if (!confirmed_) {
+    int stations = 0;
+    for (int st = 0; st < kMaxStations; ++st) stations += (sol.station_mask >> st) & 1u;
+    confirmed_ = stations >= 3 || (now - first_seed_ticks_) / kTicksPerSecond >= settings_.confirm_s;
+    if (!confirmed_) return;
+  }
   TrackedPose out;
   out.kind = TrackedPose::Kind::light;
   out.device_ticks = now;
@@ -154,6 +170,8 @@ void LightTracker::solve(std::uint64_t now) {
   out.head_world = sol.model_world * head_model_;
   out.station_mask = sol.station_mask;
   out.rms_rad = sol.rms_rad;
+  for (int st = 0; st < kMaxStations; ++st)
+    out.station_mean_abs_rad[static_cast<std::size_t>(st)] = static_cast<float>(sol.station_mean_abs_rad[static_cast<std::size_t>(st)]);
   out.used = sol.used;
   out.rejected = sol.rejected;
   sink_.on_pose(out);

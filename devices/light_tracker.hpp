@@ -35,6 +35,7 @@ struct TrackedPose {
   Pose head_world;                 ///< device head frame -> world (what libsurvive and OpenVR report)
   std::uint32_t station_mask = 0;  ///< bit i: the tracker's station i contributed (light poses; fused: the last light pose's)
   double rms_rad = 0.0;            ///< angle residual of the light solve
+  std::array<float, kMaxStations> station_mean_abs_rad{};  ///< per station: mean |residual| of its angles (0: not used)
   int used = 0, rejected = 0;
   double light_age_s = 0.0;        ///< fused: time since the last light pose
 };
@@ -55,6 +56,11 @@ struct LightTrackerSettings {
   double max_speed_mps = 8.0;
   double jump_margin_m = 0.01;
   double max_turn_radps = 40.0;
+  /// With the IMU filter tracking, a light pose further than this from its prediction is dropped.
+  double filter_gate_m = 0.015;
+  /// A first pose seen by only two stations is held back (and re-seeded each
+  /// solve) until a third station agrees or this long has passed.
+  double confirm_s = 0.5;
   /// Fuse with the IMU (when the device sends one).
   bool fuse_imu = true;
   PoseFilterSettings filter;
@@ -128,6 +134,8 @@ class LightTracker final : public ViveEventSink {
   std::uint32_t excluded_ = 0;
   int solves_since_exclusion_ = 0;
   int consecutive_jumps_ = 0;
+  bool confirmed_ = false;
+  std::uint64_t first_seed_ticks_ = 0;
   double imu_time_s_ = 0.0;
   LightSolution last_{};
   std::uint64_t last_light_ticks_ = 0;

@@ -48,6 +48,12 @@ class PoseFilter {
   bool predict(const ImuSample& s, Pose& out);
 
   bool initialised() const { return have_light_; }
+  /// The current estimate; false before the first light pose.
+  bool current(Pose& out) const {
+    out.rotation = q_;
+    out.position = p_;
+    return have_light_;
+  }
   double light_age_s() const { return have_light_ && have_time_ ? now_s_ - light_s_ : 1e9; }
   const Eigen::Vector3d& velocity_world() const { return v_; }
   const Eigen::Vector3d& gyro_bias_imu() const { return bias_; }

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <tuple>
 
 #include <catch2/catch.hpp>
 
@@ -15,6 +16,8 @@
 #include "devices/gzip_file.hpp"
 #include "devices/libsurvive_log.hpp"
 #include "devices/pose_replay.hpp"
+#include "devices/usbmon_capture.hpp"
+#include "devices/vive_driver.hpp"
 
 using namespace deixis::devices;
 namespace fs = std::filesystem;
@@ -134,5 +137,181 @@ TEST_CASE("tracker-cal-attempt: poses agree with libsurvive's own POSE lines") {
     CHECK(dp.size() > wm.poses.size() * 9 / 10);
     CHECK(percentile(dp, 0.5) <= 0.005);
     CHECK(percentile(dq, 0.5) <= 1.0);
+
+    // The IMU-fused stream at 250 Hz against the same lines.
+    std::vector<const TrackedPose*> fused;
+    for (const TrackedPose& p : d.poses)
+      if (p.kind == TrackedPose::Kind::fused) fused.push_back(&p);
+    std::vector<double> fp, fq;
+    ci = 0;
+    std::size_t fi = 0;
+    for (const LibsurvivePose& lp : wm.poses) {
+      while (ci + 1 < clock.size() && clock[ci + 1].first <= lp.time_s) ++ci;
+      const std::uint32_t t = clock[ci].second;
+      auto diff = [&](const TrackedPose* p) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(p->device_ticks) - t); };
+      while (fi + 1 < fused.size() && diff(fused[fi + 1]) <= 0) ++fi;
+      if (fused.empty() || std::abs(diff(fused[fi])) > 0.01 * 48e6) continue;
+      fp.push_back((fused[fi]->head_world.position - lp.position).norm());
+      fq.push_back(angle_between(fused[fi]->head_world.rotation, lp.rotation) * 180.0 / 3.14159265358979);
+    }
+    std::printf("  fused (IMU rate): %zu matched; position median %.2f mm p95 %.2f mm; orientation median %.3f deg p95 %.3f deg\n",
+                fp.size(), percentile(fp, 0.5) * 1e3, percentile(fp, 0.95) * 1e3, percentile(fq, 0.5), percentile(fq, 0.95));
+    CHECK(fp.size() > wm.poses.size() * 9 / 10);
+    CHECK(percentile(fp, 0.5) <= 0.005);
+    CHECK(percentile(fq, 0.5) <= 1.0);
+  }
+}
+
+TEST_CASE("tracker-cal-attempt: our sweep angles are libsurvive's (its B lines)") {
+  const LibsurviveLog log = load_log("tracker-cal-attempt.rec.gz");
+  const LibsurviveDeviceLog& wm = log.devices[0];
+  REQUIRE(wm.angles.size() > 100000);
+  // Our angles from the pcap, keyed by channel, model sensor and ticks.
+  auto replay_angles = [&] {
+    std::map<std::tuple<int, int, std::uint32_t>, std::pair<int, double>> out;
+    GunzipResult file = read_maybe_gzip((kVive / "tracker-cal-attempt.pcap.gz").string());
+    std::string error;
+    auto capture = UsbmonCapture::from_bytes(ByteView{file.data.data(), file.data.size()}, error);
+    REQUIRE(capture);
+    for (const CapturedDevice& cd : capture->devices()) {
+      if (cd.steps.empty()) continue;
+      ReplayHidDevice replay(cd);
+      ViveDriver driver(replay);
+      driver.initialise();
+      replay.on_host_feature = [&driver](ByteView sent) { driver.on_host_feature(sent); };
+      if (!driver.config()) continue;
+      std::vector<int> raw_to_model(64, -1);
+      for (std::size_t k = 0; k < driver.config()->channel_map.size(); ++k)
+        raw_to_model[static_cast<std::size_t>(driver.config()->channel_map[k])] = static_cast<int>(k);
+      struct Sink final : ViveEventSink {
+        Lh2AngleDecoder angles;
+        std::vector<int>* map = nullptr;
+        std::map<std::tuple<int, int, std::uint32_t>, std::pair<int, double>>* out = nullptr;
+        void on_sync(const LightSync& s) override { angles.on_sync(s); }
+        void on_light(const LightPulse& p) override {
+          Lh2Angle a;
+          if (p.channel < 16 && angles.on_sweep(p, a) && p.sensor < map->size() && (*map)[p.sensor] >= 0)
+            (*out)[{a.channel, (*map)[p.sensor], a.ticks}] = {a.plane, a.angle};
+        }
+      } sink;
+      sink.map = &raw_to_model;
+      sink.out = &out;
+      HidReport r;
+      while (replay.read_input(r, 0) == HidStatus::ok) driver.handle_input(r, sink);
+    }
+    return out;
+  };
+  const auto ours = replay_angles();
+  // libsurvive divides by the last sync interval, we by a running mean of
+  // them: the two differ by the turn-to-turn jitter of the rotor.
+  std::size_t found = 0, same_plane = 0, close = 0;
+  std::vector<double> diffs;
+  for (const LibsurviveAngle& a : wm.angles) {
+    auto it = ours.find({a.channel, a.sensor, a.ticks});
+    if (it == ours.end()) continue;
+    ++found;
+    if (it->second.first != a.plane) continue;
+    ++same_plane;
+    const double d = std::fabs(it->second.second - a.angle);
+    diffs.push_back(d);
+    if (d < 3e-4) ++close;
+  }
+  std::printf("B lines: %zu, found in ours %zu, same plane %zu, |angle difference| median %.2e p99 %.2e rad, under 3e-4: %zu\n",
+              wm.angles.size(), found, same_plane, percentile(diffs, 0.5), percentile(diffs, 0.99), close);
+  CHECK(found > wm.angles.size() * 999 / 1000);
+  CHECK(same_plane > found * 998 / 1000);
+  CHECK(close > same_plane * 99 / 100);
+  CHECK(percentile(diffs, 0.5) < 5e-5);
+}
+
+TEST_CASE("OOTX calibration decoded from the light equals the companion .json's") {
+  int compared = 0;
+  for (const char* name : {"tracker-cal-attempt", "lh2_test_cal", "tracker-lh-move"}) {
+    const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
+    auto replay = replay_poses(capture);
+    REQUIRE(replay);
+    for (const DevicePoses& d : replay.value.devices)
+      for (const BaseStation& o : d.ootx_stations) {
+        const BaseStation* j = find_station(replay.value.stations, o.channel);
+        REQUIRE(j);
+        CHECK(j->id == o.id);
+        for (int axis = 0; axis < 2; ++axis) {
+          const SweepCalibration& a = o.calibration[static_cast<std::size_t>(axis)];
+          const SweepCalibration& b = j->calibration[static_cast<std::size_t>(axis)];
+          // The .json holds the half floats printed with six decimals.
+          for (auto [x, y] : {std::pair{a.phase, b.phase}, {a.tilt, b.tilt}, {a.curve, b.curve},
+                              {a.gibbous_phase, b.gibbous_phase}, {a.gibbous_magnitude, b.gibbous_magnitude},
+                              {a.ogee_phase, b.ogee_phase}, {a.ogee_magnitude, b.ogee_magnitude}})
+            CHECK(x == Approx(y).margin(1e-6));
+        }
+        ++compared;
+      }
+  }
+  std::printf("OOTX packets compared with the .json: %d stations\n", compared);
+  CHECK(compared >= 4);
+}
+
+TEST_CASE("Every Lighthouse 2 capture with base stations: static, smooth, gravity-aligned") {
+  for (const char* name : {"tracker-cal-attempt", "tracker-lh-move", "lh2_test_cal"}) {
+    const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
+    auto replay = replay_poses(capture);
+    REQUIRE(replay);
+    REQUIRE(replay.value.devices.size() == 1);
+    const DevicePoses& d = replay.value.devices[0];
+    INFO(name);
+    // The IMU says these devices lie still the whole capture (|gyro| under 0.05 rad/s).
+    double max_gyro = 0.0;
+    Eigen::Vector3d mean_accel = Eigen::Vector3d::Zero();
+    for (const ImuSample& s : d.imu) {
+      max_gyro = std::max(max_gyro, s.gyro_imu.norm());
+      mean_accel += s.accel_imu;
+    }
+    mean_accel /= static_cast<double>(d.imu.size());
+    REQUIRE(max_gyro < 0.05);
+    for (TrackedPose::Kind kind : {TrackedPose::Kind::light, TrackedPose::Kind::fused}) {
+      std::vector<const TrackedPose*> v;
+      for (const TrackedPose& p : d.poses)
+        if (p.kind == kind) v.push_back(&p);
+      REQUIRE(v.size() > 1000);
+      std::vector<double> xs, ys, zs;
+      for (auto* p : v) {
+        xs.push_back(p->head_world.position.x());
+        ys.push_back(p->head_world.position.y());
+        zs.push_back(p->head_world.position.z());
+      }
+      const Eigen::Vector3d median(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
+      std::vector<double> spread, gravity;
+      double max_step = 0.0;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        spread.push_back((v[i]->head_world.position - median).norm());
+        if (i > 0) max_step = std::max(max_step, (v[i]->head_world.position - v[i - 1]->head_world.position).norm());
+        const Eigen::Vector3d up = v[i]->model_world.rotation * (d.imu_model.rotation * mean_accel);
+        gravity.push_back(std::acos(std::min(1.0, up.normalized().z())) * 180.0 / 3.14159265358979);
+      }
+      // Mean |residual| per station over the light solves.
+      std::string per_station;
+      if (kind == TrackedPose::Kind::light) {
+        for (std::size_t s = 0; s < replay.value.stations.size(); ++s) {
+          double sum = 0.0;
+          int n = 0;
+          for (auto* p : v)
+            if (p->station_mask & (1u << s)) {
+              sum += p->station_mean_abs_rad[s];
+              ++n;
+            }
+          char b[96];
+          std::snprintf(b, sizeof b, " ch%d: %.2e rad in %d solves;", replay.value.stations[s].channel, n ? sum / n : 0.0, n);
+          per_station += b;
+        }
+      }
+      std::printf("%s %s: %zu poses; spread from median p50 %.2f p95 %.2f mm; largest step %.2f mm; gravity vs up median %.2f p95 %.2f deg;%s\n",
+                  name, kind == TrackedPose::Kind::light ? "light" : "fused", v.size(), percentile(spread, 0.5) * 1e3,
+                  percentile(spread, 0.95) * 1e3, max_step * 1e3, percentile(gravity, 0.5), percentile(gravity, 0.95),
+                  per_station.c_str());
+      CHECK(percentile(spread, 0.95) < 0.002);
+      // The 250 Hz output moves smoothly (the light stream is its input, checked by its spread).
+      if (kind == TrackedPose::Kind::fused) CHECK(max_step < 0.02);
+      CHECK(percentile(gravity, 0.5) < 2.0);
+    }
   }
 }
