@@ -248,6 +248,8 @@ function setFrame(i, force = false) {
     if (sc) { s.target[0] = sc.avatar_target_x[i]; s.target[1] = sc.avatar_target_y[i]; s.target[2] = sc.avatar_target_z[i]; target = s.target; }
     rooms.avatar.setPerson(s.head, s.hand, s.tip, target);
     stage.followHead('avatar', s.head.p, s.head.q);
+  } else {
+    rooms.avatar.setTargetOnly(sc ? [sc.avatar_target_x[i], sc.avatar_target_y[i], sc.avatar_target_z[i]] : null);
   }
   rooms.avatar.markers.visible = !!d.output && (ui.effectors.checked || !d.poser);
   if (d.poser) rooms.avatar.setJoints(d.poser.positions(i), d.bvhZSign);

@@ -51,6 +51,7 @@ export class RoomScene {
     this.markers.add(this.head, this.nose, this.wrist, this.tip, this.hand);
     this.target = new Mesh(new OctahedronGeometry(0.06), basic(palette.target, { wireframe: kind === 'user' }));
     this.ray = new Mesh(unitCylinder, basic(palette.ray));
+    this.ray.visible = this.target.visible = this.markers.visible = false;  // until a person is placed
     this.scene.add(this.target, this.ray);
     this.skeleton = new Group();
     this.scene.add(this.skeleton);
@@ -104,6 +105,7 @@ export class RoomScene {
   /// head {p:[3], q:[4]}, hand {p, q}, tip [3], target [3] or null; model convention.
   setPerson(head, hand, tip, target) {
     const P = this.p;
+    this.markers.visible = true;
     setPoint(P.head, head.p[0], head.p[1], head.p[2]);
     this.head.position.copy(P.head);
     setRotation(tmpQ, head.q[0], head.q[1], head.q[2], head.q[3]);
@@ -130,6 +132,14 @@ export class RoomScene {
       tmpB.setLength(reach).add(P.head);
       placeRod(this.ray, P.head, tmpB, 0.004);
     } else this.ray.visible = false;
+  }
+
+  /// No person in this room (no tracking for it): the target alone, or nothing.
+  setTargetOnly(target) {
+    this.markers.visible = false;
+    this.ray.visible = false;
+    this.target.visible = !!target;
+    if (target) setPoint(this.target.position, target[0], target[1], target[2]);
   }
 
   /// Room objects: [{label, center:[3], halfExtents:[3], rotation:[4] | null}], model convention.
