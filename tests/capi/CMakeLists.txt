@@ -1,0 +1,60 @@
+# The C API's real clients: C99 programs and a C# (Mono) console test, all
+# against libdeixis.so (capi/), compared with `deixis retarget`.
+if(NOT TARGET deixis_shared)
+  return()
+endif()
+
+# The C compiler of the C++ compiler's family (clang beside clang++), unless
+# one was chosen: a sanitizer build must not mix GCC's and Clang's runtimes.
+if(NOT CMAKE_C_COMPILER AND NOT DEFINED ENV{CC})
+  get_filename_component(cxx_dir ${CMAKE_CXX_COMPILER} DIRECTORY)
+  get_filename_component(cxx_name ${CMAKE_CXX_COMPILER} NAME)
+  string(REPLACE "clang++" "clang" c_name "${cxx_name}")
+  string(REPLACE "g++" "gcc" c_name "${c_name}")
+  if(NOT c_name STREQUAL cxx_name AND EXISTS ${cxx_dir}/${c_name})
+    set(CMAKE_C_COMPILER ${cxx_dir}/${c_name})
+  endif()
+endif()
+enable_language(C)
+
+set(capi_session ${PROJECT_SOURCE_DIR}/examples/demo-session.csv)
+function(deixis_c99_program name)
+  add_executable(${name} ${ARGN})
+  set_target_properties(${name} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_compile_options(${name} PRIVATE -std=c99 -Wall -Wextra -Werror -pedantic)
+  target_link_libraries(${name} PRIVATE deixis_shared m)
+  if(DEIXIS_SANITIZE)
+    # Linked by the C++ driver so that the sanitizers' C++ parts (UBSan's
+    # vptr checks inside libdeixis) are in the executable's runtime.
+    set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
+  endif()
+endfunction()
+
+deixis_c99_program(capi_c99_client c99_client.c csv_table.c)
+deixis_c99_program(capi_c99_hostile c99_hostile.c csv_table.c)
+deixis_c99_program(capi_c_layout c_layout.c)
+
+# The C program and the CLI on the demo session: every value within
+# 1e-6 + 2e-6 |value| (the CLI prints %.7g).
+add_test(NAME capi_c99_equals_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_against_cli.sh $<TARGET_FILE:deixis> ${capi_session}
+                 ${CMAKE_CURRENT_BINARY_DIR}/c99 $<TARGET_FILE:capi_c99_client>)
+add_test(NAME capi_c99_hostile
+         COMMAND capi_c99_hostile ${PROJECT_SOURCE_DIR}/weights/deixis-default.bin ${capi_session})
+set_tests_properties(capi_c99_equals_cli capi_c99_hostile PROPERTIES TIMEOUT 120)
+
+# C#: Runtime/Deixis.cs of the Unity package and a console Main, built with
+# Mono's mcs and run with mono at test time (skipped, 77, without them).
+# Under the sanitizers mono gets Clang's ASan runtime preloaded.
+set(capi_asan_runtime "")
+if(DEIXIS_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.asan-x86_64.so
+                  OUTPUT_VARIABLE capi_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+endif()
+add_test(NAME capi_csharp_mono
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/csharp/run_csharp_test.sh
+                 $<TARGET_FILE:deixis> ${capi_session} ${CMAKE_CURRENT_BINARY_DIR}/csharp
+                 ${PROJECT_SOURCE_DIR}/capi/unity/Runtime/Deixis.cs ${CMAKE_CURRENT_SOURCE_DIR}/csharp/DeixisTest.cs
+                 $<TARGET_FILE:capi_c_layout> $<TARGET_FILE_DIR:deixis_shared> "${DEIXIS_SANITIZE}"
+                 "${capi_asan_runtime}")
+set_tests_properties(capi_csharp_mono PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

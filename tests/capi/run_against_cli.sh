@@ -1,0 +1,9 @@
+#!/bin/sh
+# run_against_cli.sh CLI SESSION WORKDIR CLIENT...: writes `deixis retarget`'s
+# output for SESSION to WORKDIR/cli.csv, then runs CLIENT... SESSION WORKDIR/cli.csv.
+set -u
+cli=$1 session=$2 dir=$3
+shift 3
+mkdir -p "$dir" || exit 1
+"$cli" retarget --out "$dir/cli.csv" "$session" || { echo "run_against_cli: deixis retarget failed" >&2; exit 1; }
+exec "$@" "$session" "$dir/cli.csv"
