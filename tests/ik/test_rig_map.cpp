@@ -20,6 +20,7 @@
 #include "engine/retargeter.hpp"
 #include "features/scale.hpp"
 #include "ik/default_skeleton.hpp"
+#include "ik/rig_fit.hpp"
 #include "ik/rig_map.hpp"
 #include "ik/rig_retarget.hpp"
 #include "ik_test_support.hpp"
@@ -223,11 +224,21 @@ TEST_CASE("the test rig, driven through its map, follows the skeleton joint for 
   CHECK((map.value.avatar_root_to_rig(map.value.rig_to_avatar_root(probe)) - probe).norm() < 1e-4f);
 }
 
-TEST_CASE("the test rig, driven through its map by the built-in model on the demo session, puts its fingertip and head "
-          "on the network's effectors", "[ik][rig][session]") {
-  // As `deixis retarget --avatar-root 2,0,-1,90 examples/demo-session.csv`
-  // runs it (cli/retarget_command.cpp): the built-in model, user height 1.70,
-  // the user's root from the first frame, the default skeleton, CCD, warm.
+namespace {
+
+struct SessionOffsets {
+  std::size_t frames = 0;
+  std::vector<double> tip, head;              // rig to the network's effectors, metres
+  std::vector<double> tip_vs_ik, head_vs_ik;  // rig to the solved skeleton's joints
+};
+
+// As `deixis retarget --avatar-root 2,0,-1,90 examples/demo-session.csv` runs
+// it (cli/retarget_command.cpp): the built-in model, user height 1.70, the
+// user's root from the first frame, CCD, warm; then the rig through its map.
+// `rig_to_root` places the rig's component in the avatar's root frame.
+template <typename RigToRoot>
+SessionOffsets drive_rig_on_demo_session(const Skeleton& s, const Rig& rig, const RigMap& map, int rig_tip, int rig_head,
+                                         RigToRoot rig_to_root) {
   const deixis::weights::LoadResult model = deixis::weights::load_default_model();
   INFO(model.error);
   REQUIRE(model);
@@ -242,15 +253,6 @@ TEST_CASE("the test rig, driven through its map by the built-in model on the dem
   config.user_scale = config.avatar_scale = deixis::scale_from_height(1.70f);
   auto retargeter = std::make_unique<deixis::Retargeter>(model.model, config);
 
-  const Skeleton s = default_skeleton(1.70f);
-  const auto rig = load_rig_or_fail(kData + "test_rig.json");
-  const deixis::Result<RigMap> map = load_rig_map(kData + "test_rig_map.json", s, *rig);
-  INFO(map.status.message());
-  REQUIRE(map);
-  const int rig_tip = rig->find("tr_index_tip_r"), rig_head = rig->find("tr_head");
-  REQUIRE(rig_tip >= 0);
-  REQUIRE(rig_head >= 0);
-
   auto pose = std::make_unique<SkeletonPose>();
   auto rig_pose = std::make_unique<RigPose>();
   IkResidual residual;
@@ -263,7 +265,8 @@ TEST_CASE("the test rig, driven through its map by the built-in model on the dem
   job.residual = &residual;
   const Eigen::Matrix3d avatar_to_room = config.avatar_root_world.rotation_world().cast<double>();
   const Eigen::Vector3d avatar_origin = config.avatar_root_world.origin_world.cast<double>();
-  std::vector<double> tip_off, head_off, tip_vs_ik, head_vs_ik;
+  SessionOffsets out;
+  out.frames = frames.size();
   for (const deixis::cli::SessionFrame& f : frames) {
     REQUIRE(retargeter->step(f.user, f.user_target_world, f.avatar_target_world) == deixis::StepStatus::ok);
     const deixis::AvatarEffectors& e = retargeter->effectors();
@@ -272,33 +275,104 @@ TEST_CASE("the test rig, driven through its map by the built-in model on the dem
     INFO("frame " << f.frame);
     REQUIRE(job.Validate(&why));
     REQUIRE(job.Run());
-    REQUIRE(retarget_to_rig(s, *pose, *rig, map.value, *rig_pose) == RigRetargetStatus::ok);
-    const std::vector<Eigen::Vector3d> p = rig_positions(*rig, rig_pose->local_rotation.data());
+    REQUIRE(retarget_to_rig(s, *pose, rig, map, *rig_pose) == RigRetargetStatus::ok);
+    const std::vector<Eigen::Vector3d> p = rig_positions(rig, rig_pose->local_rotation.data());
     const auto room = [&](int bone) {
-      return Eigen::Vector3d(avatar_to_room * test_rig_to_root(p[static_cast<std::size_t>(bone)]) + avatar_origin);
+      return Eigen::Vector3d(avatar_to_room * rig_to_root(p[static_cast<std::size_t>(bone)]) + avatar_origin);
     };
     const Eigen::Vector3d tip = room(rig_tip), head = room(rig_head);
-    tip_off.push_back((tip - e.fingertip_position_world.cast<double>()).norm());
-    head_off.push_back((head - e.head_position_world.cast<double>()).norm());
-    tip_vs_ik.push_back((tip - pose->position_world[static_cast<std::size_t>(s.tip)].cast<double>()).norm());
-    head_vs_ik.push_back((head - pose->position_world[static_cast<std::size_t>(s.head)].cast<double>()).norm());
-    // The rig adds nothing to what the IK leaves: within 0.01 mm of the skeleton.
-    CHECK(tip_vs_ik.back() < 1e-5);
-    CHECK(head_vs_ik.back() < 1e-5);
+    out.tip.push_back((tip - e.fingertip_position_world.cast<double>()).norm());
+    out.head.push_back((head - e.head_position_world.cast<double>()).norm());
+    out.tip_vs_ik.push_back((tip - pose->position_world[static_cast<std::size_t>(s.tip)].cast<double>()).norm());
+    out.head_vs_ik.push_back((head - pose->position_world[static_cast<std::size_t>(s.head)].cast<double>()).norm());
   }
-  const auto pct = [](std::vector<double> v, int q) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() * static_cast<std::size_t>(q) / 100];
-  };
-  const auto worst = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
-  std::printf("test rig on the demo session (%zu frames, built-in model, CCD): rig fingertip to the network's p50 %.3f p90 "
-              "%.3f max %.2f mm; rig head p50 %.3f max %.3f mm; rig vs solved skeleton: fingertip max %.4f, head max %.4f mm\n",
-              frames.size(), pct(tip_off, 50) * 1e3, pct(tip_off, 90) * 1e3, worst(tip_off) * 1e3, pct(head_off, 50) * 1e3,
-              worst(head_off) * 1e3, worst(tip_vs_ik) * 1e3, worst(head_vs_ik) * 1e3);
+  return out;
+}
+
+double pct(std::vector<double> v, int q) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() * static_cast<std::size_t>(q) / 100];
+}
+double worst_of(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+void print_offsets(const char* what, const SessionOffsets& o) {
+  std::printf("%s on the demo session (%zu frames, built-in model, CCD): rig fingertip to the network's p50 %.3f p90 %.3f "
+              "max %.2f mm; rig head p50 %.3f p90 %.3f max %.3f mm; rig vs solved skeleton: fingertip max %.4f, head max "
+              "%.4f mm\n",
+              what, o.frames, pct(o.tip, 50) * 1e3, pct(o.tip, 90) * 1e3, worst_of(o.tip) * 1e3, pct(o.head, 50) * 1e3,
+              pct(o.head, 90) * 1e3, worst_of(o.head) * 1e3, worst_of(o.tip_vs_ik) * 1e3, worst_of(o.head_vs_ik) * 1e3);
+}
+
+}  // namespace
+
+TEST_CASE("the test rig, driven through its map by the built-in model on the demo session, puts its fingertip and head "
+          "on the network's effectors", "[ik][rig][session]") {
+  const Skeleton s = default_skeleton(1.70f);
+  const auto rig = load_rig_or_fail(kData + "test_rig.json");
+  const deixis::Result<RigMap> map = load_rig_map(kData + "test_rig_map.json", s, *rig);
+  INFO(map.status.message());
+  REQUIRE(map);
+  // The rig's origin from its construction (not the map's placement).
+  const SessionOffsets o = drive_rig_on_demo_session(s, *rig, map.value, rig->find("tr_index_tip_r"), rig->find("tr_head"),
+                                                     test_rig_to_root);
+  print_offsets("test rig", o);
+  // The rig adds nothing to what the IK leaves: within 0.01 mm of the skeleton.
+  CHECK(worst_of(o.tip_vs_ik) < 1e-5);
+  CHECK(worst_of(o.head_vs_ik) < 1e-5);
   // The skeleton meets the built-in model's effectors (ik_default_model_test:
   // fingertip p90 0.2 mm); the rig, driven through the map, does the same.
-  CHECK(pct(tip_off, 90) < 1e-3);
-  CHECK(pct(head_off, 90) < 1e-3);
+  CHECK(pct(o.tip, 90) < 1e-3);
+  CHECK(pct(o.head, 90) < 1e-3);
+}
+
+TEST_CASE("a rig of other proportions meets the effectors through a skeleton fitted to it", "[ik][rig][session]") {
+  const auto rig = load_rig_or_fail(kData + "test_rig_long_arms.json");
+  const deixis::Result<RigMapDesc> desc = load_rig_map_json(kData + "test_rig_map.json");
+  REQUIRE(desc);
+  const deixis::Result<SkeletonDesc> fitted = fit_skeleton_to_rig(default_skeleton_desc(1.70f), desc.value, "test_rig_map.json", *rig);
+  INFO(fitted.status.message());
+  REQUIRE(fitted);
+  Skeleton s;
+  std::string error;
+  REQUIRE(build_skeleton(fitted.value, "fitted", s, error));
+  const deixis::Result<RigMap> map = bind_rig_map(desc.value, "test_rig_map.json", s, *rig);
+  REQUIRE(map);
+  // The fitted skeleton has the rig's bone lengths (its rest pose, by the
+  // test's own forward kinematics), not the default's.
+  const Skeleton standard = default_skeleton(1.70f);
+  const std::vector<Eigen::Vector3d> rest = rig_positions(*rig, rig->rest_rotation.data());
+  double largest_change = 0.0;
+  for (const char* joint : {"Spine1", "Neck", "RightForeArm", "RightHand", "RightHandIndex2", "RightHandIndex4", "LeftHand"}) {
+    const int j = s.find(joint);
+    const int b = map.value.bone_of_joint[static_cast<std::size_t>(j)];
+    const int pb = map.value.bone_of_joint[static_cast<std::size_t>(s.parent[static_cast<std::size_t>(j)])];
+    INFO(joint);
+    CHECK(std::abs((rest[static_cast<std::size_t>(b)] - rest[static_cast<std::size_t>(pb)]).norm() / 100.0 -
+                   s.bone_length[static_cast<std::size_t>(j)]) < 1e-6);
+    largest_change = std::max(largest_change, double(std::abs(s.bone_length[static_cast<std::size_t>(j)] -
+                                                              standard.bone_length[static_cast<std::size_t>(j)])));
+  }
+  CHECK(largest_change > 0.03);  // the rig really is another body
+  const auto placed = [&](const Eigen::Vector3d& p_rig) -> Eigen::Vector3d {
+    return map.value.rig_to_avatar_root(p_rig.cast<float>()).cast<double>();
+  };
+  const SessionOffsets o =
+      drive_rig_on_demo_session(s, *rig, map.value, rig->find("tr_index_tip_r"), rig->find("tr_head"), placed);
+  print_offsets("long-armed rig, fitted skeleton", o);
+  CHECK(worst_of(o.tip_vs_ik) < 1e-5);
+  CHECK(worst_of(o.head_vs_ik) < 1e-5);
+  CHECK(pct(o.tip, 90) < 1e-3);
+  CHECK(pct(o.head, 90) < 1e-3);
+  // Without the fit (the default skeleton driving this rig) its fingertip misses.
+  const deixis::Result<RigMap> unfitted = bind_rig_map(desc.value, "test_rig_map.json", standard, *rig);
+  REQUIRE(unfitted);
+  const auto placed_unfitted = [&](const Eigen::Vector3d& p_rig) -> Eigen::Vector3d {
+    return unfitted.value.rig_to_avatar_root(p_rig.cast<float>()).cast<double>();
+  };
+  const SessionOffsets u = drive_rig_on_demo_session(standard, *rig, unfitted.value, rig->find("tr_index_tip_r"),
+                                                     rig->find("tr_head"), placed_unfitted);
+  print_offsets("long-armed rig, default skeleton", u);
+  CHECK(pct(u.tip, 50) > 0.02);
 }
 
 TEST_CASE("rest corrections written out explicitly give the same rig pose as derived ones", "[ik][rig]") {
