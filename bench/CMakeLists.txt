@@ -19,3 +19,10 @@ target_link_libraries(bench_ik PRIVATE benchmark::benchmark deixis::ik deixis::e
 
 # ONNX Runtime peer for the engine comparison: optional (bench/ort/CMakeLists.txt).
 add_subdirectory(ort)
+
+# Scene: target inference per frame, room changes, room file parse (bench/README.md, "## Scene").
+if(TARGET deixis_scene)
+  add_executable(bench_scene bench_scene.cpp)
+  target_link_libraries(bench_scene PRIVATE benchmark::benchmark deixis::scene deixis_warnings)
+  target_include_directories(bench_scene PRIVATE ${PROJECT_SOURCE_DIR})
+endif()
