@@ -4,17 +4,6 @@ if(NOT TARGET deixis_shared)
   return()
 endif()
 
-# The C compiler of the C++ compiler's family (clang beside clang++), unless
-# one was chosen: a sanitizer build must not mix GCC's and Clang's runtimes.
-if(NOT CMAKE_C_COMPILER AND NOT DEFINED ENV{CC})
-  get_filename_component(cxx_dir ${CMAKE_CXX_COMPILER} DIRECTORY)
-  get_filename_component(cxx_name ${CMAKE_CXX_COMPILER} NAME)
-  string(REPLACE "clang++" "clang" c_name "${cxx_name}")
-  string(REPLACE "g++" "gcc" c_name "${c_name}")
-  if(NOT c_name STREQUAL cxx_name AND EXISTS ${cxx_dir}/${c_name})
-    set(CMAKE_C_COMPILER ${cxx_dir}/${c_name})
-  endif()
-endif()
 enable_language(C)
 
 set(capi_session ${PROJECT_SOURCE_DIR}/examples/demo-session.csv)
@@ -32,6 +21,7 @@ endfunction()
 
 deixis_c99_program(capi_c99_client c99_client.c csv_table.c)
 deixis_c99_program(capi_c99_hostile c99_hostile.c csv_table.c)
+target_link_libraries(capi_c99_hostile PRIVATE Threads::Threads)
 deixis_c99_program(capi_c_layout c_layout.c)
 
 # The C program and the CLI on the demo session: every value within

@@ -3,11 +3,14 @@
  * turn, NaN and infinite samples, time going back, weights that are not a
  * file or are a truncated or corrupted image. Each call must return its
  * documented status with a non-empty deixis_last_error, leave its outputs
- * untouched, and leave the avatar usable; the ASan/UBSan build checks that
- * nothing crashes or reads out of bounds on the way.
+ * untouched, and leave the avatar usable; the message is the calling
+ * thread's. The ASan/UBSan build checks that nothing crashes or reads out
+ * of bounds on the way.
  *
- *   c99_hostile WEIGHTS.bin   (the repository's weights/deixis-default.bin) */
+ *   c99_hostile WEIGHTS.bin NOT_WEIGHTS_FILE
+ * (the repository's weights/deixis-default.bin and any other file) */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -431,6 +434,32 @@ static void bad_weights(const char* weights_path, const char* not_weights_path) 
   free(image);
 }
 
+/* deixis_last_error is per thread: another thread starts with "" and its
+ * own error does not overwrite this thread's. */
+static void* other_thread(void* arg) {
+  char* seen = (char*)arg;
+  deixis_model* m = NULL;
+  strncpy(seen, deixis_last_error(), 255);
+  seen[255] = '\0';
+  if (deixis_model_load_file("/nonexistent-deixis-thread/w.bin", &m) != DEIXIS_ERROR_LOAD ||
+      strstr(deixis_last_error(), "nonexistent-deixis-thread") == NULL)
+    seen[0] = '!';
+  return NULL;
+}
+
+static void per_thread_error(void) {
+  char seen[256];
+  char mine[512];
+  pthread_t thread;
+  EXPECT(deixis_model_load_default(NULL), DEIXIS_ERROR_NULL);
+  strncpy(mine, deixis_last_error(), sizeof mine - 1);
+  mine[sizeof mine - 1] = '\0';
+  memset(seen, 'x', sizeof seen);
+  EXPECT_TRUE(pthread_create(&thread, NULL, other_thread, seen) == 0 && pthread_join(thread, NULL) == 0);
+  EXPECT_TRUE(seen[0] == '\0'); /* "" in the new thread, and its own error was its own */
+  EXPECT_TRUE(strcmp(deixis_last_error(), mine) == 0 && strstr(mine, "deixis_model_load_default") != NULL);
+}
+
 int main(int argc, char** argv) {
   deixis_model* model = NULL;
   deixis_avatar* avatar = NULL;
@@ -455,6 +484,7 @@ int main(int argc, char** argv) {
   settings_out_of_range(model);
   bad_samples(model);
   bad_weights(argv[1], argv[2]);
+  per_thread_error();
   /* the shared avatar survived every refused call */
   EXPECT(step_at(avatar, 0.0), DEIXIS_OK);
   EXPECT(deixis_avatar_destroy(avatar), DEIXIS_OK);
