@@ -4,11 +4,15 @@
 
 #include <pthread.h>
 
+#include <algorithm>
+
 #include <catch2/catch.hpp>
 
+#include "devices/light_tracker.hpp"
 #include "devices/orientation_filter.hpp"
 #include "devices/tracking_frame.hpp"
 #include "devices/vive_driver.hpp"
+#include "lighthouse_synth.hpp"
 #include "report_builders.hpp"
 
 #include "support/alloc_counter.hpp"
@@ -113,4 +117,95 @@ TEST_CASE("Decoding reports allocates nothing") {
   CHECK(sink.light > 0);
   CHECK(sink.buttons > 0);
   CHECK(driver.counts().rejected_reports > 0);
+}
+
+namespace {
+struct CountingPoses final : PoseSink {
+  long light = 0, fused = 0;
+  bool finite = true;
+  void on_pose(const TrackedPose& p) override {
+    (p.kind == TrackedPose::Kind::light ? light : fused) += 1;
+    finite = finite && p.head_world.position.allFinite() && p.head_world.rotation.coeffs().allFinite();
+  }
+};
+}  // namespace
+
+TEST_CASE("Light solving, IMU fusion and the tracker allocate nothing and lock nothing per event") {
+  const auto stations = synth::stations();
+  const ViveConfig config = synth::tracker_config();
+  LightPoseSolver model(LighthouseModelKind::lh2, stations, config.sensor_positions, config.sensor_normals);
+  CountingPoses poses;
+  LightTracker tracker(config, stations, poses);
+
+  // Two seconds of a slowly turning object: both stations' turns interleaved with 250 Hz IMU samples.
+  struct Event {
+    std::uint32_t ticks;
+    int kind;  // 0 sync, 1 pulse, 2 imu
+    LightSync sync;
+    LightPulse pulse;
+    ImuSample imu;
+  };
+  std::vector<Event> events;
+  const double rate = 0.3;  // rad/s about world z
+  for (std::size_t si = 0; si < stations.size(); ++si) {
+    const double period = 48e6 / lh2_channel_rate_hz(stations[si].channel);
+    for (int k = 0; k < 100; ++k) {
+      const auto ticks = static_cast<std::uint32_t>(1000000 + si * 300000 + k * period);
+      Pose object;
+      object.position = Eigen::Vector3d(0.1, 0.0, 1.0);
+      object.rotation = Eigen::AngleAxisd(rate * ticks / 48e6, Eigen::Vector3d::UnitZ());
+      const synth::Turn t = synth::turn(model, static_cast<int>(si), stations[si], config, object, ticks);
+      events.push_back({ticks, 0, t.sync, {}, {}});
+      for (const LightPulse& p : t.pulses) events.push_back({p.start_ticks, 1, {}, p, {}});
+    }
+  }
+  for (int i = 0; i < 500; ++i) {
+    ImuSample s;
+    s.ticks = 1000000u + static_cast<std::uint64_t>(i) * 192000u;
+    s.time_s = s.ticks / 48e6;
+    s.gyro_imu = Eigen::Vector3d(0, 0, rate);
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(rate * s.time_s, Eigen::Vector3d::UnitZ()));
+    s.accel_imu = q.conjugate() * Eigen::Vector3d(0, 0, kStandardGravity);
+    events.push_back({static_cast<std::uint32_t>(s.ticks), 2, {}, {}, s});
+  }
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.ticks < b.ticks; });
+
+  // The first second outside the counter (seeding is allowed to be slow, not to allocate, but the
+  // solver's working set is fixed anyway); the second second counted.
+  std::size_t half = events.size() / 2;
+  auto feed = [&](std::size_t from, std::size_t to) {
+    for (std::size_t i = from; i < to; ++i) {
+      const Event& e = events[i];
+      if (e.kind == 0) tracker.on_sync(e.sync);
+      else if (e.kind == 1) tracker.on_light(e.pulse);
+      else tracker.on_imu(e.imu);
+    }
+  };
+  feed(0, half);
+  const long light_before = poses.light, fused_before = poses.fused;
+  deixis::testing::g_allocations = 0;
+  deixis::testing::g_locks = 0;
+  deixis::testing::g_counting = true;
+  feed(half, events.size());
+  // A seed from nothing (no prior) is in the per-event path too: make one happen while counting.
+  LightSolution sol;
+  std::vector<LightMeasurement> m;
+  deixis::testing::g_counting = false;
+  Pose object;
+  object.position = Eigen::Vector3d(0.1, 0.0, 1.0);
+  for (int s = 0; s < 2; ++s)
+    for (std::size_t k = 0; k < config.sensor_positions.size(); ++k)
+      for (int plane = 0; plane < 2; ++plane)
+        if (config.sensor_normals[k].dot((stations[static_cast<std::size_t>(s)].station_world.position -
+                                          object.apply(config.sensor_positions[k])).normalized()) > 0.1)
+        m.push_back({s, static_cast<int>(k), plane, model.predict(s, plane, object.apply(config.sensor_positions[k])), false, 0.0});
+  deixis::testing::g_counting = true;
+  const bool seeded = model.solve(m.data(), m.size(), nullptr, sol);
+  deixis::testing::g_counting = false;
+  CHECK(deixis::testing::g_allocations == 0);
+  CHECK(deixis::testing::g_locks == 0);
+  CHECK(seeded);
+  CHECK(poses.light - light_before > 50);
+  CHECK(poses.fused - fused_before > 200);
+  CHECK(poses.finite);
 }
