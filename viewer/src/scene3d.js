@@ -164,7 +164,7 @@ export class RoomScene {
 export class Stage {
   constructor(container) {
     this.container = container;
-    this.renderer = new WebGLRenderer({ antialias: false, powerPreference: "high-performance" });
+    this.renderer = new WebGLRenderer({ antialias: false, alpha: false, stencil: false, powerPreference: "high-performance" });
     this.renderer.setScissorTest(true);
     this.renderer.domElement.className = 'stage-canvas';
     container.appendChild(this.renderer.domElement);
