@@ -23,6 +23,10 @@ deixis_c99_program(capi_c99_client c99_client.c csv_table.c)
 deixis_c99_program(capi_c99_hostile c99_hostile.c csv_table.c)
 target_link_libraries(capi_c99_hostile PRIVATE Threads::Threads)
 deixis_c99_program(capi_c_layout c_layout.c)
+deixis_c99_program(capi_readme_example_c readme_example.c)
+# The README's C example as written: it runs and prints the avatar's fingertip, nothing else.
+add_test(NAME capi_readme_example_c
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/expect_output.sh "avatar fingertip at " $<TARGET_FILE:capi_readme_example_c>)
 
 # The C program and the CLI on the demo session: every value within
 # 1e-6 + 2e-6 |value| (the CLI prints %.7g).

@@ -15,6 +15,8 @@ here=$(dirname "$0")
 sample="$(dirname "$deixis_cs")/../Samples~/HumanoidRetargeting/DeixisAvatarDriver.cs"
 mcs -nologo -warnaserror -target:library -define:UNITY_5_3_OR_NEWER -out:"$dir/HumanoidSample.dll" \
   "$here/UnityStubs.cs" "$deixis_cs" "$sample" || { echo "the Unity sample does not compile" >&2; exit 1; }
+# The README's C# example, built and run as written.
+mcs -nologo -warnaserror -target:exe -out:"$dir/ReadmeExample.exe" "$deixis_cs" "$here/ReadmeExample.cs" || exit 1
 "$c_layout" > "$dir/layout.txt" || exit 1
 "$cli" retarget --out "$dir/cli.csv" "$session" || { echo "deixis retarget failed" >&2; exit 1; }
 case "$sanitize" in
@@ -27,4 +29,6 @@ case "$sanitize" in
     export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
     ;;
 esac
-LD_LIBRARY_PATH="$libdir${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" exec mono --debug "$dir/DeixisTest.exe" "$session" "$dir/cli.csv" "$dir/layout.txt"
+export LD_LIBRARY_PATH="$libdir${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+sh "$here/../expect_output.sh" "avatar fingertip at " mono --debug "$dir/ReadmeExample.exe" || exit 1
+exec mono --debug "$dir/DeixisTest.exe" "$session" "$dir/cli.csv" "$dir/layout.txt"
