@@ -1,7 +1,9 @@
 #!/bin/sh
 # run_csharp_test.sh CLI SESSION WORKDIR DEIXIS_CS TEST_CS C_LAYOUT LIBDIR SANITIZE ASAN_RUNTIME
-# Builds the Unity package's Deixis.cs with a test Main using Mono's mcs,
-# and runs it with mono against LIBDIR/libdeixis.so. Exit 77 (skipped)
+# Builds the Unity package's Deixis.cs with the test Mains using Mono's mcs
+# (DeixisTest: layout, demo session against the CLI, errors; SampleTest: the
+# sample component on a Humanoid stand-in; ReadmeExample: the README's C#),
+# and runs them with mono against LIBDIR/libdeixis.so. Exit 77 (skipped)
 # without mcs or mono.
 set -u
 cli=$1 session=$2 dir=$3 deixis_cs=$4 test_cs=$5 c_layout=$6 libdir=$7 sanitize=$8 asan_runtime=$9
@@ -10,11 +12,11 @@ for tool in mcs mono; do
 done
 mkdir -p "$dir" || exit 1
 mcs -nologo -warnaserror -target:exe -out:"$dir/DeixisTest.exe" "$deixis_cs" "$test_cs" || exit 1
-# The package's sample, against a stand-in of the UnityEngine types it uses (compile check only).
+# The package's sample component on a stand-in of the UnityEngine types it uses (run below).
 here=$(dirname "$0")
 sample="$(dirname "$deixis_cs")/../Samples~/HumanoidRetargeting/DeixisAvatarDriver.cs"
-mcs -nologo -warnaserror -target:library -define:UNITY_5_3_OR_NEWER -out:"$dir/HumanoidSample.dll" \
-  "$here/UnityStubs.cs" "$deixis_cs" "$sample" || { echo "the Unity sample does not compile" >&2; exit 1; }
+mcs -nologo -warnaserror -target:exe -define:UNITY_5_3_OR_NEWER -out:"$dir/SampleTest.exe" \
+  "$here/UnityStubs.cs" "$deixis_cs" "$sample" "$here/SampleTest.cs" || { echo "the Unity sample does not compile" >&2; exit 1; }
 # The README's C# example, built and run as written.
 mcs -nologo -warnaserror -target:exe -out:"$dir/ReadmeExample.exe" "$deixis_cs" "$here/ReadmeExample.cs" || exit 1
 "$c_layout" > "$dir/layout.txt" || exit 1
@@ -31,4 +33,5 @@ case "$sanitize" in
 esac
 export LD_LIBRARY_PATH="$libdir${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 sh "$here/../expect_output.sh" "avatar fingertip at " mono --debug "$dir/ReadmeExample.exe" || exit 1
+mono --debug "$dir/SampleTest.exe" "$session" || exit 1
 exec mono --debug "$dir/DeixisTest.exe" "$session" "$dir/cli.csv" "$dir/layout.txt"

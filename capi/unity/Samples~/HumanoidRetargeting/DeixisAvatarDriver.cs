@@ -18,9 +18,9 @@
 // bone without a mapped child turns with its parent. Per frame a bone's world
 // rotation is the joint's world rotation times that constant correction.
 //
-// The character's transform stands on the floor of the avatar's room where
-// the avatar should be; deixis's avatar root is that position raised to the
-// character's eye height, with the transform's heading. Only rotations are
+// The character stands (at Start, before any animation, in its rest pose)
+// where the avatar should be; deixis's avatar root is its eyes (the eye
+// bones, or 8 cm above the head bone), with the transform's heading. Only rotations are
 // set: the character keeps its own proportions, so its fingertip lands where
 // its arm puts it (within a few cm of the network's fingertip for adult
 // proportions). No Animator Controller should animate the upper body, or it
@@ -154,9 +154,9 @@ public sealed class DeixisAvatarDriver : MonoBehaviour
         settings.userHand = userHand;
         settings.mode = mode;
         settings.ikSolver = ikSolver;
-        // deixis's avatar root: the eyes of the standing avatar, heading of the character.
+        // deixis's avatar root: the eyes of the standing avatar, with the character's heading.
         Vector3 eyes = EyePosition();
-        settings.avatarRoot = new RootPlacement(root.position.x, eyes.y, root.position.z, root.eulerAngles.y);
+        settings.avatarRoot = new RootPlacement(eyes.x, eyes.y, eyes.z, root.eulerAngles.y);
         try
         {
             using (Model model = weights ? Model.LoadMemory(weights.bytes) : Model.LoadDefault())
