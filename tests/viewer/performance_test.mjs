@@ -35,12 +35,18 @@ run(a.deixis, ['retarget', '--bvh', bvh, '--out', output, session]);
 run(a['make-report'], ['--session', session, '--output', output, '--bvh', bvh, '-o', report]);
 
 const { page, log, close } = await openBrowser(a);
-let loadMs = NaN, stats = null;
+let loadMs = NaN, stats = null, stages = '';
 try {
   await page.goto(`file://${path.resolve(report)}`);
   await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows > 0, null, { timeout: 30000 });
   // The viewer marks 'deixis-ready' after parsing, analysis, plots and the first frame's scene.
-  loadMs = await page.evaluate(() => performance.getEntriesByName('deixis-ready')[0].startTime);
+  await page.waitForFunction(() => performance.getEntriesByName('deixis-ready').length > 0, null, { timeout: 30000 });
+  const marks = await page.evaluate(() => Object.fromEntries(['deixis-json', 'deixis-parsed', 'deixis-analysed', 'deixis-plotted', 'deixis-ready']
+    .map((k) => [k.slice(7), performance.getEntriesByName(k)[0].startTime])));
+  loadMs = marks.ready;
+  stages = `json_ms=${marks.json.toFixed(0)} parsed_ms=${marks.parsed.toFixed(0)} analysed_ms=${marks.analysed.toFixed(0)} ` +
+    `plotted_ms=${marks.plotted.toFixed(0)} ready_ms=${marks.ready.toFixed(0)}`;
+  console.log(`load stages from navigation start: ${stages}`);
   T.ok((await page.evaluate(() => window.deixisViewer.rows)) === FRAMES, `${FRAMES} frames loaded`);
   T.ok(loadMs < 2000, `loads in under 2 s (${loadMs.toFixed(0)} ms from navigation start)`);
   T.ok(log.errors.length === 0, 'no console error', log.errors.join(' | '));
@@ -66,7 +72,7 @@ try {
 const load = os.loadavg().map((x) => x.toFixed(2)).join(' ');
 const line = `${new Date().toISOString()} cores=${os.cpus().length} loadavg=${load} frames=${FRAMES} load_ms=${loadMs.toFixed(0)} play_frames=${stats && stats.frames} ` +
   `median_ms=${stats && stats.median.toFixed(2)} p99_ms=${stats && stats.p99.toFixed(2)} max_ms=${stats && stats.max.toFixed(2)} dropped=${stats && stats.dropped} ` +
-  `script_median_ms=${stats && stats.workMedian.toFixed(2)} script_max_ms=${stats && stats.workMax.toFixed(2)}\n`;
+  `script_median_ms=${stats && stats.workMedian.toFixed(2)} script_max_ms=${stats && stats.workMax.toFixed(2)} ${stages}\n`;
 appendFileSync(path.join(out, 'performance.txt'), line);
 console.log(line.trim());
 T.finish();

@@ -127,6 +127,7 @@ function loadTexts(files) {
       problems.push(e instanceof InputError ? e.message : `${f.name}: ${e.message}`);
     }
   }
+  performance.mark('deixis-parsed');
   let d = null;
   if (next.session || next.output) {
     try { d = buildDataset(next); } catch (e) {
@@ -135,7 +136,9 @@ function loadTexts(files) {
       try { next.bvh = null; d = buildDataset(next); } catch (e2) { d = null; }
     }
   }
+  performance.mark('deixis-analysed');
   if (d) { Object.assign(loaded, next); setData(d); }
+  performance.mark('deixis-plotted');
   showErrors(problems);
 }
 
@@ -297,6 +300,7 @@ function setSpeed(s) {
 
 // ---- frame loop: playback advances with the clock, rendering only when something changed
 const frameTimes = { last: 0, intervals: [], work: [] };
+let readyMarked = false;
 function tick(now) {
   const workStart = frameTimes.recording ? performance.now() : 0;
   if (play.on && data) {
@@ -304,6 +308,11 @@ function tick(now) {
     if (f >= data.rows - 1) { setFrame(data.rows - 1); pause(); } else setFrame(f);
   }
   if (stage.dirty) stage.render();
+  if (data && !readyMarked) {
+    // Everything parsed, analysed and plotted, and the first frame's scene drawn.
+    readyMarked = true;
+    performance.mark('deixis-ready');
+  }
   if (frameTimes.recording) {
     if (frameTimes.last) frameTimes.intervals.push(now - frameTimes.last);
     frameTimes.last = now;
@@ -399,6 +408,7 @@ function start() {
   if (embedded) {
     let doc = null;
     try { doc = JSON.parse(embedded.textContent); } catch (e) { showErrors([`the report's inlined data is damaged: ${e.message}`]); }
+    performance.mark('deixis-json');
     if (doc) {
       loaded.title = doc.title || undefined;
       loaded.avatarYawDeg = n(doc.avatar_yaw_deg);
@@ -444,7 +454,6 @@ function start() {
       return { intervals: frameTimes.intervals.slice(), work: frameTimes.work.slice() };
     },
   };
-  performance.mark('deixis-ready');
 }
 
 start();
