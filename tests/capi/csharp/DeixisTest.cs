@@ -8,7 +8,8 @@
 //      value (it prints %.7g: rounding is half a unit), and the joints'
 //      world positions of fingertip and head equal its IK columns;
 //   3. errors become DeixisException with the library's message; refused
-//      samples come back as codes; a disposed avatar is refused.
+//      samples come back as codes; a disposed avatar is refused;
+//   4. the per-frame calls allocate no managed memory.
 //
 //   mono DeixisTest.exe SESSION.csv CLI.csv LAYOUT.txt
 using System;
@@ -316,6 +317,51 @@ static class DeixisTest
         }
     }
 
+    // The per-frame calls allocate no managed memory (structs by reference,
+    // caller-owned arrays pinned, SafeHandles not boxed): GC's own count.
+    static void CheckNoAllocation()
+    {
+        Avatar avatar;
+        using (Model model = Model.LoadDefault())
+            avatar = new Avatar(model, AvatarSettings.Default());
+        var head = new PoseData(new Vec3(0f, 1.6f, 0f), Quat.Identity);
+        var wrist = new PoseData(new Vec3(0.22f, 1.3f, 0.35f), Quat.Identity);
+        var fingertip = new Vec3(0.22f, 1.3f, 0.5f);
+        var userTarget = new Vec3(0.5f, 1.2f, 3f);
+        var avatarTarget = new Vec3(-1f, 1f, 2.5f);
+        var effectors = new Effectors();
+        var rotations = new float[4 * avatar.JointCount];
+        var positions = new float[3 * avatar.JointCount];
+        var y = new float[Avatar.NetworkOutputs];
+        var tracking = new Tracking();
+        Vec3 ikTip, ikHead;
+        long before = 0;
+        int ok = 0;
+        for (int frame = 0; frame < 200; ++frame)
+        {
+            if (frame == 20) before = GC.GetAllocatedBytesForCurrentThread();  // after the JIT's first calls
+            double t = frame / 90.0;
+            if (frame % 2 == 0)
+            {
+                if (avatar.StepFrame(t, head, wrist, fingertip, userTarget, avatarTarget) == Status.Ok) ++ok;
+            }
+            else
+            {
+                tracking.SetHead(t, head.position, head.rotation);
+                tracking.SetWrist(t, wrist.position, wrist.rotation);
+                tracking.SetFingertip(t, fingertip);
+                if (avatar.Step(ref tracking, userTarget, avatarTarget) == Status.Ok) ++ok;
+            }
+            if (avatar.PoseAt(t - 1.0 / 30.0, ref effectors, rotations, rotations, positions)) ++ok;
+            if (avatar.LatestOutput(y, out ikTip, out ikHead)) ++ok;
+        }
+        long allocated = GC.GetAllocatedBytesForCurrentThread() - before;
+        Expect(ok == 600, ok + " of 600 per-frame calls succeeded");
+        Expect(allocated == 0, "180 frames of Step/StepFrame/PoseAt/LatestOutput allocated " + allocated + " bytes");
+        Console.WriteLine("DeixisTest: 180 frames of per-frame calls, " + allocated + " managed bytes allocated");
+        avatar.Dispose();
+    }
+
     static int Main(string[] args)
     {
         if (args.Length != 3)
@@ -330,6 +376,7 @@ static class DeixisTest
             CheckLayout(args[2]);
             CheckSession(args[0], args[1]);
             CheckErrors(args[0]);
+            CheckNoAllocation();
         }
         catch (Exception e)
         {
