@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "../io/file_io.hpp"
 #include "report.hpp"
@@ -30,6 +31,7 @@ std::string base_name(const std::string& p) {
 int main(int argc, char** argv) {
   deixis::ReportInputs in;
   std::string out;
+  std::vector<std::string> inputs;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage(("'" + a + "' needs a value").c_str());
@@ -41,6 +43,7 @@ int main(int argc, char** argv) {
         std::exit(2);
       }
       name = base_name(v);
+      inputs.push_back(v);
     };
     const auto number = [&](std::optional<double>& dst) {
       char* end = nullptr;
@@ -60,6 +63,12 @@ int main(int argc, char** argv) {
     else return usage(("unknown option '" + a + "'").c_str());
   }
   if (out.empty()) return usage("-o REPORT.html is required");
+  // Never write the report over one of its own inputs.
+  for (const std::string& p : inputs)
+    if (deixis::file_id(p) == deixis::file_id(out)) {
+      std::fprintf(stderr, "make_report: %s: is also an input (%s); not overwritten\n", out.c_str(), p.c_str());
+      return 2;
+    }
   const deixis::Status s = deixis::write_html_report(out, in);
   if (!s) {
     std::fprintf(stderr, "make_report: %s\n", s.message().c_str());

@@ -1,6 +1,9 @@
 # The report writer (C++), and the viewer in a real browser (node + Debian's
 # chromium through playwright-core; skipped with 77 when either is missing).
 deixis_add_test(viewer_report_test SOURCES report_test.cpp LIBS deixis_viewer_report nlohmann_json::nlohmann_json)
+add_test(NAME viewer_make_report_test
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/make_report_test.sh $<TARGET_FILE:make_report> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(viewer_make_report_test PROPERTIES SKIP_RETURN_CODE 77)
 
 # The readers and measures of the viewer in node, no browser (analytic cases).
 find_program(DEIXIS_TEST_NODE NAMES node nodejs)
