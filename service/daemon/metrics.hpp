@@ -11,28 +11,32 @@
 
 namespace deixis::service {
 
-/// Latencies in 10 us buckets up to 100 ms, then one overflow bucket.
+/// Latencies in 10 us buckets up to 10 ms, 100 us buckets up to 1 s, then
+/// one overflow bucket.
 class LatencyHistogram {
  public:
-  static constexpr int kBuckets = 10000;
-  static constexpr double kBucketUs = 10.0;
+  static constexpr int kFine = 1000, kCoarse = 9900, kBuckets = kFine + kCoarse;
   void add(double us) noexcept {
     if (!(us >= 0.0)) us = 0.0;
-    const int b = us >= kBuckets * kBucketUs ? kBuckets : int(us / kBucketUs);
+    int b;
+    if (us < 10000.0) b = int(us / 10.0);
+    else if (us < 1e6) b = kFine + int((us - 10000.0) / 100.0);
+    else b = kBuckets;
     ++counts_[std::size_t(b)];
     ++total_;
   }
   std::uint64_t count() const noexcept { return total_; }
-  /// The q-quantile (0..1) in microseconds (bucket's upper edge); 0 when empty.
+  /// The q-quantile (0..1) in microseconds (its bucket's upper edge); 0 when empty.
   double quantile_us(double q) const noexcept {
     if (total_ == 0) return 0.0;
-    const std::uint64_t rank = std::uint64_t(std::ceil(q * double(total_)));
+    std::uint64_t rank = std::uint64_t(std::ceil(q * double(total_)));
+    if (rank == 0) rank = 1;
     std::uint64_t seen = 0;
     for (int b = 0; b <= kBuckets; ++b) {
       seen += counts_[std::size_t(b)];
-      if (seen >= rank && seen > 0) return (b + 1) * kBucketUs;
+      if (seen >= rank) return b < kFine ? (b + 1) * 10.0 : 10000.0 + (b - kFine + 1) * 100.0;
     }
-    return (kBuckets + 1) * kBucketUs;
+    return 1e6;
   }
   void clear() noexcept {
     counts_.fill(0);

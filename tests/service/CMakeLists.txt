@@ -11,6 +11,7 @@ add_dependencies(service_three_sites_test deixis)
 add_test(NAME service_two_sites_lossless COMMAND service_two_sites_test "lossless*")
 add_test(NAME service_two_sites_flood COMMAND service_two_sites_test "a flood*")
 add_test(NAME service_two_sites_faults COMMAND service_two_sites_test "10 %*")
+add_test(NAME service_two_sites_soak COMMAND service_two_sites_test "soak*")
 set_tests_properties(service_two_sites_test PROPERTIES DISABLED TRUE)
 
 # Short libFuzzer runs of the service parsers (DEIXIS_FUZZ=ON with clang), from generated seeds.

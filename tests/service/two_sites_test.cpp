@@ -8,6 +8,7 @@
 #include "site_harness.hpp"
 
 #include <atomic>
+#include <fstream>
 
 #include "service/link/enet_pool.hpp"
 #include "support/alloc_counter.hpp"
@@ -225,4 +226,67 @@ TEST_CASE("10 % loss, 5 % duplication, reordering and 0-50 ms jitter: finite, ne
   const LinkCounters& c = t.b->link().counters();
   CHECK(c.replayed >= t.proxy.duplicated / 2);  // network duplicates are refused as replays
   CHECK(c.auth_failed == 0);
+}
+
+namespace {
+long resident_kib() {
+  std::ifstream f("/proc/self/statm");
+  long size = 0, resident = 0;
+  f >> size >> resident;
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+}  // namespace
+
+TEST_CASE("soak at 30 fps with faults: resident memory flat, no frame lost that the faults did not lose") {
+  // DEIXIS_SOAK_S sets the length (the suite runs 15 s; service/README.md has the hour's figures).
+  const char* env = std::getenv("DEIXIS_SOAK_S");
+  const double seconds = env ? std::atof(env) : 15.0;
+  TwoSites t;
+  t.open("soak", R"({"type":"replay","path":")" + demo_session() + R"(","speed":1,"loop":true})",
+         R"({"rate_hz":60,"delay_ms":100,"hold_ms":250,"fade_ms":500})");
+  t.client.frames.reserve(std::size_t(seconds * 70) + 1000);
+  t.proxy.faults = true;
+  t.proxy.held.reserve(4096);
+  const double start = monotonic_s();
+  long rss_warm = 0;
+  double next_report = start + 600.0;
+  std::uint64_t nonfinite = 0;
+  std::size_t checked = 0;
+  while (monotonic_s() - start < seconds) {
+    t.turn();
+    if (rss_warm == 0 && monotonic_s() - start > std::min(5.0, seconds / 3)) rss_warm = resident_kib();
+    // The client keeps only a window, so that the test's own memory stays flat.
+    if (t.client.frames.size() > 4000) {
+      for (const RenderFrame& r : t.client.frames) nonfinite += r.avatar.all_finite() ? 0 : 1;
+      checked += t.client.frames.size();
+      t.client.frames.clear();
+    }
+    if (t.proxy.captured_toward_b.size() > 1000) t.proxy.captured_toward_b.clear();
+    if (monotonic_s() > next_report) {
+      next_report += 600.0;
+      WARN("soak " << (monotonic_s() - start) / 60 << " min: resident " << resident_kib() << " KiB; "
+                   << t.b->metrics_line());
+    }
+    struct timespec ts {0, 2000000};
+    nanosleep(&ts, nullptr);
+  }
+  t.proxy.faults = false;
+  for (int k = 0; k < 200; ++k) {
+    t.turn();
+    struct timespec ts {0, 2000000};
+    nanosleep(&ts, nullptr);
+  }
+  for (const RenderFrame& r : t.client.frames) nonfinite += r.avatar.all_finite() ? 0 : 1;
+  checked += t.client.frames.size();
+  const long rss_end = resident_kib();
+  const std::uint64_t sent = t.a->metrics().motion_sent;
+  const std::uint64_t received = t.b->metrics().motion_received - t.b->metrics().motion_late;
+  const std::uint64_t dropped_toward_b = t.proxy.dropped;  // both directions: an upper bound on frames lost
+  WARN("soak of " << seconds << " s: " << sent << " frames sent, " << received << " received, proxy dropped "
+                  << t.proxy.dropped << " datagrams and duplicated " << t.proxy.duplicated << "; resident " << rss_warm
+                  << " -> " << rss_end << " KiB; " << checked << " outputs checked; " << t.b->metrics_line());
+  CHECK(nonfinite == 0);
+  CHECK(sent > std::uint64_t(seconds * 25));
+  CHECK(sent - received <= dropped_toward_b);
+  CHECK(rss_end - rss_warm < 2048);  // flat: under 2 MiB of growth
 }
