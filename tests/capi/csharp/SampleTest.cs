@@ -7,7 +7,10 @@
 // joint -> child joint, world directions, within 0.01 degrees), with no
 // error logged and no sample refused.
 //
-//   mono SampleTest.exe SESSION.csv
+// With "left", the user is left-handed and the avatar points with its left
+// hand (every pair mirrored).
+//
+//   mono SampleTest.exe SESSION.csv [left]
 using System;
 using System.Collections.Generic;
 using System.Globalization;
@@ -52,12 +55,22 @@ static class SampleTest
         new BoneSpec(HumanBodyBones.LeftLowerArm, HumanBodyBones.LeftUpperArm, -0.32f, 0f, 0f),
         new BoneSpec(HumanBodyBones.LeftHand, HumanBodyBones.LeftLowerArm, -0.27f, 0f, 0f),
         new BoneSpec(HumanBodyBones.LeftIndexProximal, HumanBodyBones.LeftHand, -0.1f, 0f, 0.03f),
+        new BoneSpec(HumanBodyBones.LeftIndexIntermediate, HumanBodyBones.LeftIndexProximal, -0.045f, 0f, 0f),
+        new BoneSpec(HumanBodyBones.LeftIndexDistal, HumanBodyBones.LeftIndexIntermediate, -0.027f, 0f, 0f),
         new BoneSpec(HumanBodyBones.LeftMiddleProximal, HumanBodyBones.LeftHand, -0.1f, 0f, 0.005f),
         new BoneSpec(HumanBodyBones.RightUpperLeg, HumanBodyBones.Hips, 0.09f, -0.05f, 0f),
         new BoneSpec(HumanBodyBones.LeftUpperLeg, HumanBodyBones.Hips, -0.09f, -0.05f, 0f),
     };
 
     // (rig bone, its mapped child bone, deixis joint, deixis child joint)
+    // The pairs of a left-handed user's avatar: every name mirrored.
+    static object[] Mirrored(object[] d)
+    {
+        Func<string, string> swap = n => n.Replace("Right", "\u0001").Replace("Left", "Right").Replace("\u0001", "Left");
+        return new object[] { Enum.Parse(typeof(HumanBodyBones), swap(d[0].ToString())), Enum.Parse(typeof(HumanBodyBones), swap(d[1].ToString())),
+                              swap((string)d[2]), swap((string)d[3]) };
+    }
+
     static readonly object[][] Directions =
     {
         new object[] { HumanBodyBones.Hips, HumanBodyBones.Spine, "Hips", "Spine" },
@@ -85,11 +98,14 @@ static class SampleTest
 
     static int Main(string[] args)
     {
-        if (args.Length != 1)
+        if (args.Length < 1 || args.Length > 2 || (args.Length == 2 && args[1] != "left"))
         {
-            Console.Error.WriteLine("usage: mono SampleTest.exe SESSION.csv");
+            Console.Error.WriteLine("usage: mono SampleTest.exe SESSION.csv [left]");
             return 2;
         }
+        bool left = args.Length == 2;
+        object[][] directions = Directions;
+        if (left) directions = Array.ConvertAll(Directions, Mirrored);
         // The character: its root on the avatar's floor, heading 30 degrees; bones in T-pose with random own axes.
         var random = new System.Random(7);
         var root = new Transform();
@@ -120,6 +136,7 @@ static class SampleTest
         driver.userTarget = userTarget;
         driver.avatarTarget = avatarTarget;
         driver.avatarAnimator = animator;
+        if (left) driver.userHand = Deixis.Hand.Left;
         const BindingFlags hidden = BindingFlags.Instance | BindingFlags.NonPublic;
         MethodInfo start = typeof(DeixisAvatarDriver).GetMethod("Start", hidden);
         MethodInfo lateUpdate = typeof(DeixisAvatarDriver).GetMethod("LateUpdate", hidden);
@@ -166,7 +183,7 @@ static class SampleTest
 
             if (!avatar.PoseAt(UnityEngine.Time.unscaledTimeAsDouble - driver.displayDelayS, ref effectors, null, null, positions)) continue;
             ++frames;
-            foreach (object[] d in Directions)
+            foreach (object[] d in directions)
             {
                 Vector3 rig = animator.bones[(HumanBodyBones)d[1]].position - animator.bones[(HumanBodyBones)d[0]].position;
                 int a = joint[(string)d[2]], b = joint[(string)d[3]];
@@ -177,7 +194,7 @@ static class SampleTest
                 if (!(angle <= worst)) { worst = angle; worstWhere = "row " + i + ", " + d[0] + " vs " + d[2]; }
             }
         }
-        Console.WriteLine("SampleTest: " + frames + " frames, " + checkedDirections + " bone directions; worst " +
+        Console.WriteLine("SampleTest (" + (left ? "left" : "right") + "-handed): " + frames + " frames, " + checkedDirections + " bone directions; worst " +
                           worst.ToString("F4", CultureInfo.InvariantCulture) + " degrees (" + worstWhere + "), " +
                           driver.RefusedSamples + " samples refused, " + UnityEngine.Debug.errors + " errors");
         bool ok = frames > 500 && worst <= 0.01 && driver.RefusedSamples == 0 && UnityEngine.Debug.errors == 0;

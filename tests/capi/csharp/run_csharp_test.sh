@@ -34,4 +34,5 @@ esac
 export LD_LIBRARY_PATH="$libdir${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 sh "$here/../expect_output.sh" "avatar fingertip at " mono --debug "$dir/ReadmeExample.exe" || exit 1
 mono --debug "$dir/SampleTest.exe" "$session" || exit 1
+mono --debug "$dir/SampleTest.exe" "$session" left || exit 1
 exec mono --debug "$dir/DeixisTest.exe" "$session" "$dir/cli.csv" "$dir/layout.txt"
