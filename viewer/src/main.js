@@ -259,6 +259,7 @@ function setFrame(i, force = false) {
   stage.dirty = true;
   // Readouts.
   ui.slider.value = String(i);
+  if (!play.on) ui.slider.setAttribute('aria-valuetext', `frame ${i}, ${d.time[i].toFixed(2)} seconds`);  // for screen readers
   setReadout('ro-frame', i, `${i} of ${d.rows - 1}`);
   setReadout('ro-time', d.time[i], `${d.time[i].toFixed(3)} s`);
   const act = actAt(d, i);
