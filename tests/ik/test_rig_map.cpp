@@ -20,6 +20,9 @@
 #include "engine/retargeter.hpp"
 #include "features/scale.hpp"
 #include "ik/default_skeleton.hpp"
+#include "ik/bvh_reader.hpp"
+#include "ik/bvh_writer.hpp"
+#include "ik/rig_bvh.hpp"
 #include "ik/rig_fit.hpp"
 #include "ik/rig_map.hpp"
 #include "ik/rig_retarget.hpp"
@@ -729,4 +732,65 @@ TEST_CASE("the three shipped maps load, name only bones of their rig, and drive 
       CHECK(worst < 1e-5);
     }
   }
+}
+
+TEST_CASE("a rig read from a BVH file takes the BVH writer's own rotations", "[ik][rig][bvh]") {
+  // Independent reference: write_bvh's conversion to right-handed axes (z
+  // negated) and the BVH reader's forward kinematics of each written frame.
+  const Skeleton s = default_skeleton();
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  std::vector<SkeletonPose> poses(12);
+  for (SkeletonPose& pose : poses) {
+    for (int j = 0; j < s.joint_count; ++j)
+      if (!s.is_leaf(j)) pose.local_rotation[static_cast<std::size_t>(j)] = quaternion_from_rotation_vector(Eigen::Vector3f(u(rng), u(rng), u(rng)));
+    forward_kinematics(s, Eigen::Quaternionf::Identity(), Eigen::Vector3f::Zero(), pose.local_rotation.data(),
+                       pose.rotation_world.data(), pose.position_world.data());
+  }
+  const std::string path = std::string(DEIXIS_BINARY_DIR) + "/tests/ik/rig_map_test.bvh";
+  BvhOptions options;
+  options.axes = BvhAxes::right_handed;
+  std::string error;
+  REQUIRE(write_bvh(path, s, poses.data(), poses.size(), options, error));
+  BvhFile bvh;
+  REQUIRE(read_bvh(path, bvh, error));
+  auto rig = std::make_unique<Rig>();
+  const deixis::Status st = load_rig_bvh(path, *rig);
+  INFO(st.message());
+  REQUIRE(st);
+  REQUIRE(rig->bone_count == static_cast<int>(bvh.joints.size()));
+  const deixis::Result<RigMapDesc> desc = parse_rig_map_json(R"({
+    "format": "deixis-rig-map", "version": 1, "rig": "BVH written right-handed",
+    "axes": { "right": "+x", "up": "+y", "forward": "-z", "handedness": "right" },
+    "units_per_metre": 1,
+    "joints": { "Hips": { "bone": "Hips" }, "Spine": { "bone": "Spine" }, "Spine1": { "bone": "Spine1" },
+      "Spine2": { "bone": "Spine2" }, "Neck": { "bone": "Neck" }, "Head": { "bone": "Head" },
+      "RightShoulder": { "bone": "RightShoulder" }, "RightArm": { "bone": "RightArm" },
+      "RightForeArm": { "bone": "RightForeArm" }, "RightHand": { "bone": "RightHand" },
+      "RightHandIndex1": { "bone": "RightHandIndex1" }, "RightHandIndex2": { "bone": "RightHandIndex2" },
+      "RightHandIndex3": { "bone": "RightHandIndex3" }, "LeftShoulder": { "bone": "LeftShoulder" },
+      "LeftArm": { "bone": "LeftArm" }, "LeftForeArm": { "bone": "LeftForeArm" }, "LeftHand": { "bone": "LeftHand" } } })",
+                                                             "bvh-map.json");
+  INFO(desc.status.message());
+  REQUIRE(desc);
+  const deixis::Result<RigMap> map = bind_rig_map(desc.value, "bvh-map.json", s, *rig);
+  INFO(map.status.message());
+  REQUIRE(map);
+  auto out = std::make_unique<RigPose>();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    REQUIRE(retarget_to_rig(s, poses[i], *rig, map.value, *out) == RigRetargetStatus::ok);
+    const std::vector<Eigen::Vector3d> ours = rig_positions(*rig, out->local_rotation.data());
+    const std::vector<Eigen::Vector3d> theirs = bvh_positions(bvh, static_cast<int>(i));
+    for (int b = 0; b < rig->bone_count; ++b)  // relative to the root: the BVH's root channels place it in the room
+      worst = std::max(worst, ((ours[static_cast<std::size_t>(b)] - ours[0]) - (theirs[static_cast<std::size_t>(b)] - theirs[0])).norm());
+  }
+  std::printf("rig from a right-handed BVH, %zu frames: every joint and end site within %.4f mm of the BVH's own FK\n",
+              poses.size(), worst * 1e3);
+  CHECK(worst < 1e-5);
+  // A BVH that is not one names the file.
+  const deixis::Status bad = load_rig_bvh(kData + "test_rig.json", *rig);
+  CHECK_FALSE(bad);
+  CHECK(bad.message().find("test_rig.json") != std::string::npos);
+  CHECK(rig->bone_count == 0);
 }
