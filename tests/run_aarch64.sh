@@ -9,6 +9,8 @@
 #      C API tests, and the session parity tests: whole sessions retargeted
 #      here and by the host's own build of `deixis` (build/cli/deixis, built
 #      if missing) agree (tests/aarch64/).
+# Nothing here needs binfmt_misc: ctest puts qemu-aarch64 in front of each
+# test program (CMAKE_CROSSCOMPILING_EMULATOR, set by the toolchain file).
 # The x86-64 passes are tests/run_all.sh, which calls this script last.
 # Set DEIXIS_WERROR=ON to make warnings errors (CI does); DEIXIS_JOBS as there.
 set -euo pipefail
@@ -50,10 +52,18 @@ fi
 cmake --build "$host_build" -j"$jobs" --target deixis > /dev/null
 
 echo "== aarch64 cross build (g++-aarch64-linux-gnu, Release)"
-cmake -S . -B "$build" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchain-aarch64-linux-gnu.cmake" \
+generator=()
+[ -f "$build/CMakeCache.txt" ] || generator=(-G "Unix Makefiles")  # its target list is read below
+cmake -S . -B "$build" "${generator[@]}" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchain-aarch64-linux-gnu.cmake" \
   -DCMAKE_BUILD_TYPE=Release -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_BUILD_BENCH=OFF \
   -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_WERROR="$werror" -DDEIXIS_HOST_CLI="$PWD/$host_build/cli/deixis" > /dev/null
-cmake --build "$build" -j"$jobs"
+# What a headset runs (the CLI, libdeixis.so, deixisd) and the test programs
+# run below; not the rest (device, scene and service tests), which would
+# double the build under the CI's time budget without running here.
+tests='^(weights_|features_|engine_|ik_|pipeline_|capi_|aarch64_)'
+mapfile -t targets < <(cmake --build "$build" --target help | sed -n 's/^\.\.\. \([A-Za-z0-9_]*\).*/\1/p' |
+  grep -E "$tests|^(deixis|deixisd|deixis_shared|avatar_footprint)\$")
+cmake --build "$build" -j"$jobs" --target "${targets[@]}"
 # The programs a headset runs, where this tree has them, are aarch64 code.
 for program in cli/deixis service/deixisd; do
   if [ -f "$build/$program" ]; then
@@ -64,11 +74,15 @@ for program in cli/deixis service/deixisd; do
 done
 
 echo "== aarch64 tests under qemu-aarch64"
-# The tests that run the code a headset runs. Not here: the Python training
-# and export tests (host Python, nothing of the cross build), and the tests
-# that start the deixis program through a shell (cli_; the kernel cannot
-# start an aarch64 program without binfmt_misc): the session parity tests
-# run it through the emulator instead.
-ctest --test-dir "$build" -j"$jobs" --output-on-failure \
-  -R '^(weights_|features_|engine_|ik_|pipeline_|capi_|aarch64_)' -E '^weights_export_test$'
+# The tests that run the code a headset runs: features, engine, weights
+# (with the official parity), IK, pipeline, C API, and tests/aarch64 (whole
+# sessions against the host's deixis; the C API's command-line checks).
+# Left out: the Python export test (host Python, no aarch64 code), and the
+# tests that start aarch64 programs from a shell script, which the kernel
+# cannot run without binfmt_misc: cli_ (covered by the session tests),
+# capi_readme_example_c and capi_c99_equals_cli (run as aarch64_capi_* with
+# the emulator), capi_csharp_mono (the host's Mono cannot load an aarch64
+# library).
+ctest --test-dir "$build" -j"$jobs" --output-on-failure -R "$tests" \
+  -E '^(weights_export_test|capi_readme_example_c|capi_c99_equals_cli|capi_csharp_mono)$'
 echo "== aarch64 pass: $((SECONDS - started)) s"
