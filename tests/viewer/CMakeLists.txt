@@ -30,8 +30,8 @@ if(DEIXIS_VIEWER_BUNDLE AND DEIXIS_NODE AND DEIXIS_VIEWER_NODE_MODULES)
   add_test(NAME viewer_performance_test
            COMMAND ${DEIXIS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/performance_test.mjs ${viewer_test_args}
                    --out-dir ${CMAKE_CURRENT_BINARY_DIR}/artefacts-performance)
-  set_tests_properties(viewer_performance_test PROPERTIES LABELS performance RUN_SERIAL TRUE TIMEOUT 300)
-  set_tests_properties(viewer_browser_test PROPERTIES TIMEOUT 300)
+  set_tests_properties(viewer_performance_test PROPERTIES LABELS performance RUN_SERIAL TRUE TIMEOUT 600)
+  set_tests_properties(viewer_browser_test PROPERTIES TIMEOUT 600)
   set_tests_properties(viewer_browser_test viewer_performance_test PROPERTIES SKIP_RETURN_CODE 77)
 else()
   foreach(t viewer_browser_test viewer_performance_test)

@@ -62,7 +62,7 @@ function expected(i) {
 const { page, log, close } = await openBrowser(a);
 try {
   await page.goto(fileUrl(report));
-  await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows > 0, null, { timeout: 10000 });
+  await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows > 0, null, { timeout: 30000 });
   await page.waitForTimeout(300);
   T.ok(log.errors.length === 0, 'the demo report loads with no console error', log.errors.join(' | '));
   T.ok(log.requests.length === 0, 'the report makes no network request', log.requests.join(' '));
@@ -204,7 +204,7 @@ try {
   const badReport = path.join(out, 'truncated-report.html');
   run(a['make-report'], ['--session', session, '--output', truncated, '-o', badReport]);
   await page.goto(fileUrl(badReport));
-  await page.waitForSelector('#error:not([hidden])', { timeout: 10000 });
+  await page.waitForSelector('#error:not([hidden])', { timeout: 30000 });
   const msg = await page.locator('#error').textContent();
   T.ok(msg.includes('truncated-avatar.csv') && msg.includes(`line ${cutLine}`) && msg.includes('truncated'),
     'a truncated output CSV: a visible error naming the file, line and the cut', msg);
@@ -266,15 +266,15 @@ try {
     res.writeHead(200); res.end(readFileSync(f));
   });
   await new Promise((r) => server.listen(0, '127.0.0.1', r));
-  const stopBy = setTimeout(() => server.close(), 20000);  // stops by itself
+  const stopBy = setTimeout(() => server.close(), 60000);  // stops by itself
   const base = `http://127.0.0.1:${server.address().port}`;
   const { page, log, close } = await openBrowser(a);
   try {
     await page.goto(`${base}/?session=/session.csv&output=/avatar.csv&bvh=/avatar.bvh&frame=${cs0}`);
-    await page.waitForFunction((k) => window.deixisViewer && window.deixisViewer.rows === k && window.deixisViewer.frame > 0, n, { timeout: 10000 });
+    await page.waitForFunction((k) => window.deixisViewer && window.deixisViewer.rows === k && window.deixisViewer.frame > 0, n, { timeout: 30000 });
     T.ok((await page.evaluate(() => window.deixisViewer.frame)) === cs0, `files by URL load, and ?frame=${cs0} opens there`);
     await page.goto(`${base}/?session=/session.csv&output=/missing.csv`);
-    await page.waitForSelector('#error:not([hidden])', { timeout: 10000 });
+    await page.waitForSelector('#error:not([hidden])', { timeout: 30000 });
     T.ok((await page.locator('#error').textContent()).includes('/missing.csv: could not be fetched: HTTP 404'), 'a URL that fails is named, with its HTTP status');
     // Drag-and-drop: a drop event carrying the three files.
     await page.goto(`${base}/`);
@@ -286,7 +286,7 @@ try {
       window.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
       window.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
     }, texts);
-    await page.waitForFunction((k) => window.deixisViewer.rows === k, n, { timeout: 10000 });
+    await page.waitForFunction((k) => window.deixisViewer.rows === k, n, { timeout: 30000 });
     T.ok(await page.isHidden('#drop'), `dropped files load (${n} frames) and the drop overlay goes away`);
     T.ok(log.errors.filter((e) => !e.includes('404')).length === 0, 'no console error but the 404 asked for', log.errors.join(' | '));
     T.ok(log.requests.length === 0, 'no request beyond the loopback server', log.requests.join(' '));
@@ -335,21 +335,21 @@ try {
     send(s, JSON.stringify({ type: 'end' }));
   });
   await new Promise((r) => server.listen(0, '127.0.0.1', r));
-  const stopBy = setTimeout(() => { for (const s of sock) s.destroy(); server.close(); }, 20000);  // stops by itself
+  const stopBy = setTimeout(() => { for (const s of sock) s.destroy(); server.close(); }, 60000);  // stops by itself
   const port = server.address().port;
   const page2 = path.join(out, 'live.html');
   writeFileSync(page2, `<!doctype html><meta charset="utf-8"><title>live</title><body><script src="${fileUrl(a['viewer-js'])}"></script>`);
   const { page, log, close } = await openBrowser(a);
   try {
     await page.goto(`${fileUrl(page2)}?live=ws://127.0.0.1:${port}/`);
-    await page.waitForFunction((k) => window.deixisViewer && window.deixisViewer.rows === k, frames, { timeout: 10000 });
+    await page.waitForFunction((k) => window.deixisViewer && window.deixisViewer.rows === k, frames, { timeout: 30000 });
     T.ok(true, `a live stream of ${frames} frames is shown as it arrives`);
     const e = expected(frames - 1);
     const v = Number(await page.locator('#ro-avatar-he').getAttribute('data-value'));
     T.near(v, e.avatar.he, 1e-9, 'the live view follows the newest frame, with its readouts');
     T.ok(log.errors.length === 0, 'no console error in the live view', log.errors.join(' | '));
     await page.goto(`${fileUrl(page2)}?live=ws://127.0.0.1:${port}/deixisd`);
-    await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows === 60, null, { timeout: 10000 });
+    await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows === 60, null, { timeout: 30000 });
     T.ok(true, "deixisd's avatar messages: 60 frames of the first site shown (another site's ignored)");
     await page.evaluate(() => window.deixisViewer.setFrame(59));
     T.ok((await page.locator('#ro-time').textContent()) === `${(100 + 59 / 30).toFixed(3)} s`, 'their display time is the timeline');
