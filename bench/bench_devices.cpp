@@ -1,14 +1,19 @@
 // devices/: cost of decoding one report, one orientation update, one frame,
-// and of replaying a whole capture (devices/README.md, "Performance").
+// of replaying a whole capture (devices/README.md, "Performance"), and of the
+// pose path: one light solve from the last pose, one seed, one IMU filter
+// step (bench/README.md, "Devices: poses from light").
 #include <filesystem>
 
 #include <benchmark/benchmark.h>
 
 #include "devices/capture_summary.hpp"
+#include "devices/light_solver.hpp"
 #include "devices/orientation_filter.hpp"
+#include "devices/pose_filter.hpp"
 #include "devices/scripted_device.hpp"
 #include "devices/tracking_frame.hpp"
 #include "devices/vive_driver.hpp"
+#include "tests/devices/lighthouse_synth.hpp"
 
 using namespace deixis::devices;
 
@@ -119,6 +124,92 @@ void BM_ReplayCapture(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * records));
 }
 BENCHMARK(BM_ReplayCapture)->Unit(benchmark::kMillisecond);
+
+// Two stations' angles of a 22-sensor tracker (as in tracker-cal-attempt's first two stations).
+struct SolveCase {
+  std::vector<BaseStation> stations = synth::stations();
+  ViveConfig config = synth::tracker_config();
+  LightPoseSolver solver{LighthouseModelKind::lh2, stations, config.sensor_positions, config.sensor_normals};
+  std::vector<LightMeasurement> m;
+  Pose truth;
+  SolveCase() {
+    truth.position = Eigen::Vector3d(0.1, 0.05, 1.0);
+    truth.rotation = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized());
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 1e-4);
+    for (int s = 0; s < 2; ++s)
+      for (std::size_t k = 0; k < config.sensor_positions.size(); ++k) {
+        const Eigen::Vector3d x = truth.apply(config.sensor_positions[k]);
+        if ((truth.rotation * config.sensor_normals[k]).dot((stations[static_cast<std::size_t>(s)].station_world.position - x).normalized()) < 0.1)
+          continue;
+        for (int plane = 0; plane < 2; ++plane)
+          m.push_back({s, static_cast<int>(k), plane, solver.predict(s, plane, x) + noise(rng), false, 0.0});
+      }
+  }
+};
+
+void BM_LightSolveFromPrior(benchmark::State& state) {
+  SolveCase c;
+  Pose prior = c.truth;
+  prior.position += Eigen::Vector3d(0.002, -0.001, 0.001);  // the last pose, one turn (20 ms) of hand motion away
+  LightSolution sol;
+  for (auto _ : state) {
+    c.solver.solve(c.m.data(), c.m.size(), &prior, sol);
+    benchmark::DoNotOptimize(sol.model_world);
+  }
+  state.counters["angles"] = static_cast<double>(c.m.size());
+  state.counters["iterations"] = sol.iterations;
+  if (!sol.ok) state.SkipWithError("solve failed");
+}
+BENCHMARK(BM_LightSolveFromPrior)->Unit(benchmark::kMicrosecond);
+
+void BM_LightSeed(benchmark::State& state) {
+  SolveCase c;
+  LightSolution sol;
+  for (auto _ : state) {
+    c.solver.solve(c.m.data(), c.m.size(), nullptr, sol);
+    benchmark::DoNotOptimize(sol.model_world);
+  }
+  if (!sol.ok) state.SkipWithError("seed failed");
+}
+BENCHMARK(BM_LightSeed)->Unit(benchmark::kMicrosecond);
+
+void BM_PoseFilterImuStep(benchmark::State& state) {
+  PoseFilter f;
+  Pose light;
+  light.position = Eigen::Vector3d(0, 0, 1);
+  f.correct(light, 0.0);
+  ImuSample s;
+  s.accel_imu = Eigen::Vector3d(0.1, 0.2, 9.8);
+  s.gyro_imu = Eigen::Vector3d(0.01, 0.2, -0.03);
+  Pose out;
+  for (auto _ : state) {
+    s.time_s += 1e-3;
+    if (s.time_s > 0.4) {  // stay within the ride-through
+      s.time_s = 0.0;
+      f = PoseFilter();
+      f.correct(light, 0.0);
+    }
+    f.predict(s, out);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_PoseFilterImuStep);
+
+void BM_PoseFilterLightCorrection(benchmark::State& state) {
+  PoseFilter f;
+  Pose light;
+  light.position = Eigen::Vector3d(0, 0, 1);
+  double t = 0.0;
+  f.correct(light, t);
+  for (auto _ : state) {
+    t += 5e-3;
+    light.position.x() = 1e-4 * std::sin(t);
+    f.correct(light, t);
+    benchmark::DoNotOptimize(f.velocity_world());
+  }
+}
+BENCHMARK(BM_PoseFilterLightCorrection);
 
 }  // namespace
 

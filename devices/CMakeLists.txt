@@ -42,7 +42,7 @@ target_include_directories(deixis_devices PUBLIC
 target_compile_features(deixis_devices PUBLIC cxx_std_17)
 target_link_libraries(deixis_devices
   PUBLIC Eigen3::Eigen
-  PRIVATE deixis_warnings nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::HIDAPI Threads::Threads)
+  PRIVATE $<BUILD_INTERFACE:deixis_warnings> nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::HIDAPI Threads::Threads)
 
 # libFuzzer targets: one per parser, clang only. Each also runs briefly under ctest.
 if(DEIXIS_FUZZ)

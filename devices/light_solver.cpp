@@ -396,7 +396,7 @@ bool LightPoseSolver::attempt(std::size_t count, const Pose* prior, std::uint32_
           active_[static_cast<std::size_t>(kept++)] = active_[static_cast<std::size_t>(i)];
       const bool changed = kept != active_count_;
       active_count_ = kept;
-      if (!changed && round > 1) break;
+      if (!changed) break;  // nothing rejected: the last fit stands
     }
     if (active_count_ < settings_.min_measurements) return false;
     // The first fit is robust (reflections must not pull it before they can be told apart); later ones are plain
