@@ -384,7 +384,8 @@ inline std::string room_to_json(const Room& room) {
     list.push_back(std::move(j));
   }
   doc["objects"] = std::move(list);
-  return doc.dump(2) + "\n";
+  // Invalid UTF-8 in a programmatically built name or label is replaced, not thrown.
+  return doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 /// Writes room_to_json(room) atomically (a failure leaves any earlier file).

@@ -2,7 +2,7 @@
 deixis_add_test(scene_room_test SOURCES room_test.cpp LIBS deixis::scene)
 deixis_add_test(scene_geometry_test SOURCES geometry_test.cpp LIBS deixis::scene)
 deixis_add_test(scene_inference_test SOURCES inference_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
-                LIBS deixis::scene deixis::engine ${CMAKE_DL_LIBS} Threads::Threads)
+                LIBS deixis::scene ${CMAKE_DL_LIBS} Threads::Threads)
 target_include_directories(scene_inference_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # The proof (scene/README.md): generated sessions (Python, the training

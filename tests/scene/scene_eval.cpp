@@ -253,6 +253,9 @@ int main(int argc, char** argv) {
                      : name == "evidence_time_constant_s" ? &settings.evidence_time_constant_s
                      : name == "still_speed_mps" ? &settings.still_speed_mps
                      : name == "settle_s" ? &settings.settle_s
+                     : name == "head_lookahead_s" ? &settings.head_lookahead_s
+                     : name == "idle_elevation_deg" ? &settings.idle_elevation_deg
+                     : name == "head_share_spread" ? &settings.head_share_spread
                      : name == "contact_distance_m" ? &settings.contact_distance_m
                      : nullptr;
       if (!field) {
