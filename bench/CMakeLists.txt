@@ -6,6 +6,10 @@ add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE benchmark::benchmark benchmark::benchmark_main
                       deixis::engine deixis::weights deixis_warnings)
 
+# The engine timed call by call (the statistic of the ORT and PyTorch peers; bench/README.md).
+add_executable(engine_calls engine_calls.cpp)
+target_link_libraries(engine_calls PRIVATE deixis::engine deixis::weights deixis_warnings)
+
 # Devices: report decoding, orientation update, TrackingFrame, capture replay (devices/README.md, "Performance").
 if(TARGET deixis_devices)
   add_executable(bench_devices bench_devices.cpp)
@@ -25,4 +29,13 @@ if(TARGET deixis_scene)
   add_executable(bench_scene bench_scene.cpp)
   target_link_libraries(bench_scene PRIVATE benchmark::benchmark deixis::scene deixis_warnings)
   target_include_directories(bench_scene PRIVATE ${PROJECT_SOURCE_DIR})
+endif()
+
+# Pipeline: one Avatar frame (resampling, network, IK) beside the bare Retargeter frame (bench/README.md, "## Pipeline").
+if(TARGET deixis_pipeline)
+  add_executable(bench_pipeline bench_pipeline.cpp)
+  target_link_libraries(bench_pipeline PRIVATE benchmark::benchmark deixis::pipeline deixis::engine deixis::weights
+                        deixis_warnings)
+  target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(bench_pipeline PRIVATE DEIXIS_DEMO_SESSION="${PROJECT_SOURCE_DIR}/examples/demo-session.csv")
 endif()

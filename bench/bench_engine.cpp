@@ -1,5 +1,6 @@
-// Engine benchmarks (issue 2): the bare window forward, one Retargeter frame
-// (typical, and with moving targets) and one user input row. See bench/README.md, "## Engine", for figures and
+// Engine benchmarks (issues 2 and 14): the bare window forward (dispatched,
+// and through each kernel build), one Retargeter frame (typical, and with
+// moving targets), batches of avatars, and one user input row. See bench/README.md, "## Engine", for figures and
 // bench/run_comparison.sh for the PyTorch comparison.
 //
 // Weights: the file named by DEIXIS_BENCH_WEIGHTS (any format load_weights_file
@@ -18,9 +19,9 @@
 #include <benchmark/benchmark.h>
 
 #include "engine/kernels/dispatch.hpp"
-#include "engine/kernels/pack.hpp"
 #include "engine/model.hpp"
 #include "engine/retargeter.hpp"
+#include "engine/retargeter_batch.hpp"
 #include "features/angle_features.hpp"
 #include "features/input_row.hpp"
 #include "tests/support/synthetic_session.hpp"
@@ -146,8 +147,7 @@ BENCHMARK(BM_WindowForward);
 // CPU runs, by name: BM_WindowForwardIsa/avx512 ...): the same work as
 // BM_WindowForward, nothing reused.
 void window_forward_isa(benchmark::State& state, const deixis::NetworkKernels* k) {
-  auto packed = std::make_unique<deixis::PackedNetwork>();
-  deixis::pack_network(*bench_model(), *packed);
+  const deixis::PackedNetwork* packed = &bench_model()->packed;
   const std::vector<WindowPair>& windows = bench_windows();
   deixis::WindowGate gu, ga;
   deixis::WindowProducts pu, pa;
@@ -162,7 +162,7 @@ void window_forward_isa(benchmark::State& state, const deixis::NetworkKernels* k
       k->angle_products(*packed, w.avatar.col(t).data(), pa.col(t).data());
     }
     const deixis::ForwardArgs f{pu.data(), pa.data(), gu.data(), ga.data(),
-                                w.avatar(deixis::kScaleOffset, deixis::kWindowFrames - 1), y.data()};
+                                w.avatar(deixis::kScaleOffset, deixis::kWindowFrames - 1), y.data(), 0, 0};
     k->forward(*packed, &f, 1);
     benchmark::DoNotOptimize(y.data());
     benchmark::ClobberMemory();
@@ -218,6 +218,48 @@ void BM_RetargeterFrameMovingTarget(benchmark::State& state) {
   run_retargeter_frames(state, frames);
 }
 BENCHMARK(BM_RetargeterFrameMovingTarget);
+
+// B avatars in one RetargeterBatch (state.range(0) = B), each its own rooms
+// and sizes, all following the session at different offsets (so their
+// targets switch at different frames): one iteration is one frame of all B;
+// items are avatar-frames. With ->Threads(2), each thread steps its own
+// batch of B on its own core (the scaling to both cores; real time).
+void BM_RetargeterBatch(benchmark::State& state) {
+  const int avatars = static_cast<int>(state.range(0));
+  const std::vector<SyntheticFrame>& frames = bench_session();
+  deixis::RetargeterBatch batch(bench_model(), avatars);
+  std::vector<std::size_t> offset;
+  for (int b = 0; b < avatars; ++b) {
+    deixis::RetargeterConfig c = bench_config();
+    c.avatar_scale = 0.9f + 0.004f * static_cast<float>(b);
+    c.avatar_root_world.yaw += 0.05f * static_cast<float>(b);
+    if (batch.add(c) != b) {
+      state.SkipWithError("RetargeterBatch::add refused an avatar");
+      return;
+    }
+    offset.push_back((static_cast<std::size_t>(b) * 37u) % frames.size());
+  }
+  auto step_all = [&](std::size_t k) {
+    for (int b = 0; b < avatars; ++b) {
+      const SyntheticFrame& f = frames[(k + offset[static_cast<std::size_t>(b)]) % frames.size()];
+      batch.set_input(b, f.user, f.user_target_world, f.avatar_target_world);
+    }
+    batch.step();
+  };
+  for (std::size_t k = 0; k < frames.size(); ++k) step_all(k);  // warm
+  std::size_t k = 0;
+  for (auto _ : state) {
+    step_all(k);
+    benchmark::DoNotOptimize(batch.effectors(0).y.data());
+    benchmark::ClobberMemory();
+    if (++k == frames.size()) k = 0;
+  }
+  for (int b = 0; b < avatars; ++b)
+    if (batch.status(b) != deixis::StepStatus::ok) state.SkipWithError("an avatar's step was rejected");
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * avatars);
+}
+BENCHMARK(BM_RetargeterBatch)->Arg(1)->Arg(8)->Arg(64);
+BENCHMARK(BM_RetargeterBatch)->Arg(64)->Threads(2)->UseRealTime();
 
 // One user input row: the 12 angle features, the target feature and the
 // scale, from a pose already in the root frame.

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Engine benchmarks against the PyTorch model, in one run (bench/README.md, "## Engine").
+# Engine benchmarks against ONNX Runtime and the PyTorch model, in one run, on one core
+# (bench/README.md, "## Engine").
 #
 #   bench/run_comparison.sh [--shared DIR] [--build-dir DIR] [--repetitions N] [--no-build] [--native]
+#                           [--install-ort] [--no-ort]
 #
 #   --shared DIR      reference material (default: ../shared next to the repo); the official right
 #                     checkpoint there is exported to a temporary .bin for the C++ side and loaded
@@ -13,6 +15,14 @@
 #   --cpu N           core to pin both sides to (default 0).
 #   --native          also build DIR-native with -march=native and time it (an extra, labelled
 #                     figure: the project's own build does not use -march=native).
+#   --install-ort     run `npm ci --ignore-scripts` in bench/ort first (the ONNX Runtime CPU
+#                     library from the npm registry, pinned by bench/ort/package-lock.json).
+#   --no-ort          skip ONNX Runtime. It is skipped anyway, with a message, when its C API
+#                     headers (DIR/peers/onnxruntime) or its library (bench/ort/node_modules) are absent.
+#
+# ONNX Runtime: bench/export_onnx.py exports the official module and its rewrites to a temporary
+# folder (parity with the reference windows checked in PyTorch), then bench/ort/ort_window_forward
+# checks them again under ORT and times each with one thread (fastest configuration = baseline).
 #
 # Both sides are pinned to one core (taskset -c 0, when available). Nothing is downloaded;
 # the converted weights live in a temporary directory removed on exit.
@@ -25,6 +35,8 @@ reps=20
 cpu=0
 do_build=1
 native=0
+install_ort=0
+use_ort=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --shared) shared=$2; shift 2 ;;
@@ -33,6 +45,8 @@ while [[ $# -gt 0 ]]; do
     --cpu) cpu=$2; shift 2 ;;
     --no-build) do_build=0; shift ;;
     --native) native=1; shift ;;
+    --install-ort) install_ort=1; shift ;;
+    --no-ort) use_ort=0; shift ;;
     -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "run_comparison.sh: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -53,10 +67,16 @@ build_one() {  # dir, extra CXX flags
       ${flags:+-DCMAKE_CXX_FLAGS="$flags"} >"$tmp/cmake-$(basename "$dir").log" \
       || { cat "$tmp/cmake-$(basename "$dir").log" >&2; exit 1; }
     cmake --build "$dir" -j2 --target bench_engine >&2
+    if [[ $use_ort == 1 ]] && cmake --build "$dir" --target help | grep -q ort_window_forward; then
+      cmake --build "$dir" -j2 --target ort_window_forward >&2
+    fi
   fi
   [[ -x $dir/bench/bench_engine ]] || { echo "run_comparison.sh: no $dir/bench/bench_engine" >&2; exit 1; }
 }
 
+if [[ $install_ort == 1 ]]; then
+  (cd "$repo/bench/ort" && npm ci --ignore-scripts --no-audit --no-fund >&2)
+fi
 build_one "$build" ""
 # GCC 12's AVX-512 headers trip -Wuninitialized on their own `__m512 __Y = __Y;`
 # (GCC bug 105593, fixed in GCC 13), so this extra build keeps those as warnings.
@@ -74,15 +94,29 @@ else
   echo "run_comparison.sh: $pt not found: C++ on seeded random weights, PyTorch baseline skipped" >&2
 fi
 
+load() { cut -d' ' -f1-3 /proc/loadavg; }
+
 run_cpp() {  # dir, output json
   "${pin[@]}" "$1/bench/bench_engine" --benchmark_repetitions="$reps" --benchmark_min_time=0.1 \
     --benchmark_display_aggregates_only=true \
     --benchmark_out="$2" --benchmark_out_format=json >&2
 }
 
-echo "== $(date -u +%FT%TZ)  $(lscpu | sed -n 's/^Model name: *//p')  load: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+echo "== $(date -u +%FT%TZ)  $(lscpu | sed -n 's/^Model name: *//p')  load: $(load)" >&2
+loads="C++ $(load)"
 run_cpp "$build" "$tmp/cpp.json"
+echo '{}' >"$tmp/ort.json"
+ort_bin="$build/bench/ort/ort_window_forward"
+if [[ -n ${DEIXIS_BENCH_WEIGHTS:-} && $use_ort == 1 && -x $ort_bin ]]; then
+  loads="$loads; ORT $(load)"
+  "$py" "$repo/bench/export_onnx.py" "$pt" --reference "$ref" --out-dir "$tmp/onnx" >&2
+  "${pin[@]}" "$ort_bin" "$ref" "$tmp"/onnx/*.onnx >"$tmp/ort.json"
+elif [[ $use_ort == 1 ]]; then
+  echo "run_comparison.sh: ONNX Runtime skipped (no $ort_bin: ORT headers in $shared/peers/onnxruntime" \
+       "and bench/ort/node_modules are needed; --install-ort installs the library)" >&2
+fi
 if [[ -n ${DEIXIS_BENCH_WEIGHTS:-} ]]; then
+  loads="$loads; PyTorch $(load)"
   "${pin[@]}" "$py" "$repo/bench/pytorch_baseline.py" "$pt" --reference "$ref" >"$tmp/torch.json"
 else
   echo '{}' >"$tmp/torch.json"
@@ -90,9 +124,11 @@ fi
 [[ $native == 1 ]] && run_cpp "$build-native" "$tmp/cpp-native.json"
 [[ -f $tmp/cpp-native.json ]] || echo '{}' >"$tmp/cpp-native.json"
 
-"$py" - "$tmp/cpp.json" "$tmp/torch.json" "$tmp/cpp-native.json" "$weights" "${pin[*]:-none}" <<'EOF'
+loads="$loads; end $(load)"
+"$py" - "$tmp/cpp.json" "$tmp/torch.json" "$tmp/cpp-native.json" "$weights" "${pin[*]:-none}" "$tmp/ort.json" \
+  "$loads" <<'EOF'
 import json, statistics, sys
-cpp_path, torch_path, native_path, weights, pin = sys.argv[1:6]
+cpp_path, torch_path, native_path, weights, pin, ort_path, loads = sys.argv[1:8]
 
 def per_rep(path):
     """run_name -> (real-time means, cpu-time means) of each repetition, microseconds."""
@@ -121,10 +157,37 @@ def cpp_row(label, name, src):
     rows.append((label,) + r + (f"max {max(real):.2f}; {len(real)} reps",))
     return r
 
+def items_row(label, name, src):
+    """Throughput (items per second of CPU time and of real time) of a batch benchmark."""
+    data = json.load(open(cpp_path)) if src is cpp else {}
+    its = [b for b in data.get("benchmarks", []) if b.get("run_type") == "iteration" and b["run_name"] == name]
+    if not its:
+        return None
+    per_real = [b["items_per_second"] for b in its]
+    # items_per_second is per real second with UseRealTime, per CPU second otherwise
+    rows.append((label, statistics.median(per_real) / 1e3, min(per_real) / 1e3, None,
+                 f"thousand avatar-frames/s (median, min of {len(its)} reps)"))
+    return statistics.median(per_real)
+
 fwd = cpp_row("C++ window forward (BM_WindowForward)", "BM_WindowForward", cpp)
 frame = cpp_row("C++ Retargeter frame (BM_RetargeterFrame)", "BM_RetargeterFrame", cpp)
 moving = cpp_row("C++ frame, moving targets (..MovingTarget)", "BM_RetargeterFrameMovingTarget", cpp)
 cpp_row("C++ features, one row (BM_Features)", "BM_Features", cpp)
+for isa in ("sse2", "avx2", "avx512"):
+    cpp_row(f"  C++ window forward, {isa} build (BM_WindowForwardIsa)", f"BM_WindowForwardIsa/{isa}", cpp)
+for name in ("BM_RetargeterBatch/1", "BM_RetargeterBatch/8", "BM_RetargeterBatch/64",
+             "BM_RetargeterBatch/64/real_time/threads:2"):
+    items_row(f"C++ {name} (both cores)" if "threads" in name else f"C++ {name}", name, cpp)
+ort = json.load(open(ort_path))
+ox = None
+if "median_us" in ort:
+    v = ort["variants"][ort["variant"]]
+    ox = (ort["median_us"], v["min_us"], ort["cpu_median_us"])
+    rows.append((f"ONNX Runtime {ort['onnxruntime']} window forward, fastest",) + ox +
+                (f"{ort['variant']}; {ort['calls']} calls",))
+    for k, o in ort["variants"].items():
+        if k != ort["variant"]:
+            rows.append(("  ORT, " + k, o["median_us"], o["min_us"], o["cpu_median_us"], ""))
 pt = None
 if "median_us" in torch:
     v = torch["variants"][torch["variant"]]
@@ -140,10 +203,16 @@ nmoving = cpp_row("[-march=native build] C++ frame, moving targets", "BM_Retarge
 cpp_row("[-march=native build] C++ features", "BM_Features", native)
 rows.append(("Paper's budget per frame", 3700.0, None, None, ""))
 ratios = []
+if ox:
+    for label, c, note in (("ORT / C++ window forward", fwd, "target >= 5x"),
+                           ("ORT / C++ Retargeter frame", frame, "target >= 15x"),
+                           ("ORT / C++ frame, moving targets", moving, "target >= 15x")):
+        if c:
+            ratios.append((label, ox[0] / c[0], ox[1] / c[1], ox[2] / c[2], note))
 if pt:
     for label, c, note in (("PyTorch / C++ window forward", fwd, "target >= 50x"),
-                           ("PyTorch / C++ Retargeter frame", frame, "target >= 50x"),
-                           ("PyTorch / C++ frame, moving targets", moving, "target >= 50x"),
+                           ("PyTorch / C++ Retargeter frame", frame, "target >= 200x"),
+                           ("PyTorch / C++ frame, moving targets", moving, "target >= 200x"),
                            ("PyTorch / [-march=native] window forward", nfwd, ""),
                            ("PyTorch / [-march=native] Retargeter frame", nframe, ""),
                            ("PyTorch / [-march=native] moving targets", nmoving, "")):
@@ -155,13 +224,13 @@ if pt:
                        e["cpu_median_us"] / frame[2], "eager_blend_weights, not the fastest"))
 if frame:
     ratios.append(("Budget 3.7 ms / C++ Retargeter frame", 3700 / frame[0], 3700 / frame[1], 3700 / frame[2],
-                   "target: frame <= 20 us"))
+                   "target: frame <= 4 us"))
 
 def f(x, unit=""):
     return "" if x is None else f"{x:.2f}{unit}" if not unit else f"{x:.1f}{unit}"
 
 w = max(len(r[0]) for r in rows + ratios)
-print(f"weights: {weights}; pinned: {pin}")
+print(f"weights: {weights}; pinned: {pin}; load average (1, 5, 15 min) at each stage: {loads}")
 print("wall = real time; C++: median / min over repetitions of each repetition's mean; PyTorch: median / min of "
       "single calls; cpu = the process's (C++) or thread's (PyTorch) CPU time, median")
 print(f"{'microseconds':{w}}  {'wall med':>9}  {'wall min':>9}  {'cpu med':>9}  notes")

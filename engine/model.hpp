@@ -127,7 +127,7 @@ inline void forward_window(const ModelWeights& m, const InputWindow& user, const
     k.angle_products(m.packed, avatar.col(t).data(), s.products_avatar.col(t).data());
   }
   const ForwardArgs f{s.products_user.data(), s.products_avatar.data(), s.gate_user.data(), s.gate_avatar.data(),
-                      avatar(kScaleOffset, kWindowFrames - 1), y.data()};
+                      avatar(kScaleOffset, kWindowFrames - 1), y.data(), 0, 0};
   k.forward(m.packed, &f, 1);
 }
 

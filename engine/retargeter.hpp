@@ -197,11 +197,12 @@ class Retargeter {
       kernels_->angle_products(model_->packed, avatar_window_.col(0).data(), products_avatar_.col(0).data());
       products_user_.colwise() = AngleProducts(products_user_.col(0));
       products_avatar_.colwise() = AngleProducts(products_avatar_.col(0));
+      user_first_ = avatar_first_ = 0;
       gates_valid_ = false;
     } else {
       push(user_window_, user_row);
-      shift(products_user_);
-      kernels_->angle_products(model_->packed, user_row.data(), products_user_.col(kWindowFrames - 1).data());
+      kernels_->angle_products(model_->packed, user_row.data(), products_user_.col(user_first_).data());
+      user_first_ = user_first_ + 1 == kWindowFrames ? 0 : user_first_ + 1;  // the oldest column became the newest
     }
 
     gate_pending_ = false;
@@ -224,7 +225,7 @@ class Retargeter {
 
   ForwardArgs forward_args() noexcept {
     return {products_user_.data(), products_avatar_.data(), gate_user_.data(), gate_avatar_.data(),
-            avatar_window_(kScaleOffset, kWindowFrames - 1), effectors_.y.data()};
+            avatar_window_(kScaleOffset, kWindowFrames - 1), effectors_.y.data(), user_first_, avatar_first_};
   }
 
   /// step() after the network (effectors_.y holds y_t): the avatar's next
@@ -238,8 +239,8 @@ class Retargeter {
     if (action == DeicticAction::pointing) apply_pointing_scale(y, config_.avatar_scale);
     const InputRow avatar_row = avatar_row_from_output(y, avatar_target, avatar_net_scale);
     push(avatar_window_, avatar_row);
-    shift(products_avatar_);
-    kernels_->angle_products(model_->packed, avatar_row.data(), products_avatar_.col(kWindowFrames - 1).data());
+    kernels_->angle_products(model_->packed, avatar_row.data(), products_avatar_.col(avatar_first_).data());
+    avatar_first_ = avatar_first_ + 1 == kWindowFrames ? 0 : avatar_first_ + 1;
     if (mirror_) mirror_output_sagittal(y);
 
     effectors_.action = action;
@@ -277,10 +278,6 @@ class Retargeter {
     w.col(kWindowFrames - 1) = row.transpose();
   }
 
-  static void shift(WindowProducts& p) noexcept {
-    for (int t = 0; t + 1 < kWindowFrames; ++t) p.col(t) = p.col(t + 1);
-  }
-
   std::shared_ptr<const ModelWeights> model_;
   RetargeterConfig config_;
   bool setup_ok_ = false;
@@ -289,8 +286,10 @@ class Retargeter {
   TargetTransition transition_;
   InputWindow user_window_, avatar_window_;
   // AngleNet's first-layer products of the windows' frames, kept beside them
-  // (each frame's is computed once), and the last gates with their inputs.
+  // (each frame's is computed once) as rings whose oldest frame is column
+  // *_first_, and the last gates with their inputs.
   WindowProducts products_user_, products_avatar_;
+  int user_first_ = 0, avatar_first_ = 0;
   bool gates_valid_ = false;
   Eigen::Matrix<float, kTargetInputs, kWindowFrames> gated_user_targets_, gated_avatar_targets_;
   WindowGate gate_user_, gate_avatar_;

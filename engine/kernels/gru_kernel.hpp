@@ -103,9 +103,13 @@ DEIXIS_SIMD_INLINE void gru_update(const GruGates<P, S>& g, GruState<P, S>& st) 
 /// after the other. Sequence s's frame t starts at x[s] + t * x_stride. After
 /// layer 1's step t, `on_output(t, state1)` sees its new state (the gating
 /// network keeps every frame's; the recurrent module only the last).
-template <int T, int In, int H, int P, int S, typename OnOutput>
+/// `before_step(i)` runs before layer 0's step i: the recurrent module
+/// computes frame i + 1's input there, work the core overlaps with the
+/// latency-bound steps instead of doing it all before them.
+template <int T, int In, int H, int P, int S, typename OnOutput, typename BeforeStep>
 DEIXIS_SIMD_INLINE void gru2_run(const PackedGruLayer<In, H, P>& layer0, const PackedGruLayer<H, H, P>& layer1,
-                                 const float* const (&x)[S], int x_stride, OnOutput&& on_output) {
+                                 const float* const (&x)[S], int x_stride, OnOutput&& on_output,
+                                 BeforeStep&& before_step) {
   GruState<P, S> st0, st1;
   st0.reset();
   st1.reset();
@@ -116,10 +120,12 @@ DEIXIS_SIMD_INLINE void gru2_run(const PackedGruLayer<In, H, P>& layer0, const P
     h0[s] = st0.h_floats[s];
     xt[s] = x[s];
   }
+  before_step(0);
   gru_gates<In, H, P, S>(layer0, xt, st0, g0);
   gru_update(g0, st0);
   for (int i = 1; i < T; ++i) {
     DEIXIS_UNROLL for (int s = 0; s < S; ++s) xt[s] = x[s] + i * x_stride;
+    before_step(i);
     gru_gates<In, H, P, S>(layer0, xt, st0, g0);
     gru_gates<H, H, P, S>(layer1, h0, st1, g1);  // layer 0's step i - 1, not yet overwritten
     gru_update(g0, st0);

@@ -20,7 +20,8 @@ struct GateArgs {
   float* gate_avatar;
 };
 
-/// The rest of the window forward for one avatar.
+/// The rest of the window forward for one avatar. The products' 20 columns
+/// may be rings: window frame t is column (first + t) mod 20 of its window.
 struct ForwardArgs {
   const float* products_user;
   const float* products_avatar;
@@ -28,6 +29,8 @@ struct ForwardArgs {
   const float* gate_avatar;
   float avatar_scale;  ///< the scale of the avatar window's last row
   float* y;
+  int user_first;    ///< the user window's oldest frame's column, 0 .. 19
+  int avatar_first;  ///< the avatar window's
 };
 
 struct NetworkKernels {

@@ -36,9 +36,12 @@ template <int S>
 inline void gate_windows(const PackedNetwork& net, const float* const (&windows)[S], float* const (&gates)[S]) {
   const float* x[S];
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) x[s] = windows[s] + kKernelTargetRow;
-  gru2_run<kKernelFrames>(net.gating0, net.gating1, x, kKernelRow, [&](int t, const GruState<8, S>& st) {
-    DEIXIS_UNROLL for (int s = 0; s < S; ++s) softmax6(st.h_floats[s], gates[s] + t * kKernelExperts);
-  });
+  gru2_run<kKernelFrames>(
+      net.gating0, net.gating1, x, kKernelRow,
+      [&](int t, const GruState<8, S>& st) {
+        DEIXIS_UNROLL for (int s = 0; s < S; ++s) softmax6(st.h_floats[s], gates[s] + t * kKernelExperts);
+      },
+      [](int) {});
 }
 
 inline void gate(const PackedNetwork& net, const GateArgs* a, int count) noexcept {
@@ -66,26 +69,42 @@ DEIXIS_SIMD_INLINE void motion_net(const PackedNetwork& net, const float* c_and_
   DEIXIS_UNROLL for (int k = 0; k < kKernelOutputs; ++k) y[k] = out[k];
 }
 
+/// Products of window frame t: the window's columns form a ring whose
+/// oldest frame is column `first` (the Retargeter adds one column per frame
+/// instead of shifting all twenty).
+DEIXIS_SIMD_INLINE const float* ring_column(const float* products, int first, int t) {
+  const int c = first + t;
+  return products + (c < kKernelFrames ? c : c - kKernelFrames) * kKernelProducts;
+}
+
 template <int S>
 inline void forward_block(const PackedNetwork& net, const ForwardArgs* a) {
   alignas(64) float z[S][kKernelFrames][kKernelHidden];  // z_user + z_avatar per frame
-  DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
-    for (int t = 0; t < kKernelFrames; ++t) {
+  // AngleNet of frame t for every avatar of the block (eq. 2, both windows).
+  auto angle_frame = [&](int t) {
+    DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
       const float* const g[2] = {a[s].gate_user + t * kKernelExperts, a[s].gate_avatar + t * kKernelExperts};
-      const Vec<kKernelHidden> h[2] = {expert_hidden(net.angle, a[s].products_user + t * kKernelProducts, g[0]),
-                                       expert_hidden(net.angle, a[s].products_avatar + t * kKernelProducts, g[1])};
+      const Vec<kKernelHidden> h[2] = {
+          expert_hidden(net.angle, ring_column(a[s].products_user, a[s].user_first, t), g[0]),
+          expert_hidden(net.angle, ring_column(a[s].products_avatar, a[s].avatar_first, t), g[1])};
       expert_output<2>(net.angle, h, g, z[s][t]);
     }
-  }
+  };
   alignas(64) float c[S][kKernelHidden + 1];
   const float* x[S];
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) x[s] = z[s][0];
-  gru2_run<kKernelFrames>(net.recurrent0, net.recurrent1, x, kKernelHidden,
-                          [&](int t, const GruState<kKernelHidden, S>& st) {
-                            if (t != kKernelFrames - 1) return;
-                            DEIXIS_UNROLL for (int s = 0; s < S; ++s)
-                              DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) c[s][k] = st.h_floats[s][k];
-                          });
+  angle_frame(0);
+  // Frame i + 1's AngleNet is computed while the recurrent module's step i runs.
+  gru2_run<kKernelFrames>(
+      net.recurrent0, net.recurrent1, x, kKernelHidden,
+      [&](int t, const GruState<kKernelHidden, S>& st) {
+        if (t != kKernelFrames - 1) return;
+        DEIXIS_UNROLL for (int s = 0; s < S; ++s)
+          DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) c[s][k] = st.h_floats[s][k];
+      },
+      [&](int i) {
+        if (i + 1 < kKernelFrames) angle_frame(i + 1);
+      });
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
     c[s][kKernelHidden] = a[s].avatar_scale;
     motion_net(net, c[s], a[s].gate_avatar + (kKernelFrames - 1) * kKernelExperts, a[s].y);

@@ -117,7 +117,7 @@ TEST_CASE("each kernel build equals the plain network: gates, products, forward"
         // The rest of the forward on the plain gates and products: only this stage differs.
         NetworkOutput y;
         const ForwardArgs f{plain.products_user.data(), plain.products_avatar.data(), plain.gate_user.data(),
-                            plain.gate_avatar.data(), avatar(kScaleOffset, kWindowFrames - 1), y.data()};
+                            plain.gate_avatar.data(), avatar(kScaleOffset, kWindowFrames - 1), y.data(), 0, 0};
         k->forward(*packed, &f, 1);
         CHECK(max_abs_diff(y, y_plain) < 1e-5 * (1.0 + y_plain.cwiseAbs().maxCoeff()));
       }
@@ -143,6 +143,29 @@ TEST_CASE("the whole window forward through each build equals the plain one", "[
       if (k == &best_network_kernels()) CHECK((y.array() == y_best.array()).all());
     }
   }
+}
+
+TEST_CASE("products kept as rings give the same forward as in order", "[engine][kernels]") {
+  const auto model = testing::random_model(16);
+  std::mt19937 rng(16);
+  const InputWindow user = random_window(rng, 1.0f), avatar = random_window(rng, 1.0f);
+  ForwardScratch s;
+  NetworkOutput y_in_order;
+  forward_window(*model, user, avatar, y_in_order, s);  // leaves gates and products in s
+  for (int first_u : {0, 1, 7, 19})
+    for (int first_a : {0, 5, 19}) {
+      WindowProducts ru, ra;  // column (first + t) mod 20 holds frame t
+      for (int t = 0; t < kWindowFrames; ++t) {
+        ru.col((first_u + t) % kWindowFrames) = s.products_user.col(t);
+        ra.col((first_a + t) % kWindowFrames) = s.products_avatar.col(t);
+      }
+      NetworkOutput y;
+      const ForwardArgs f{ru.data(), ra.data(), s.gate_user.data(), s.gate_avatar.data(),
+                          avatar(kScaleOffset, kWindowFrames - 1), y.data(), first_u, first_a};
+      best_network_kernels().forward(model->packed, &f, 1);
+      INFO("first " << first_u << ", " << first_a);
+      CHECK((y.array() == y_in_order.array()).all());
+    }
 }
 
 TEST_CASE("batched kernels give each avatar what it gets alone", "[engine][kernels]") {
@@ -176,7 +199,7 @@ TEST_CASE("batched kernels give each avatar what it gets alone", "[engine][kerne
         k->angle_products(*packed, au.data(), pu[b].col(t).data());
         k->angle_products(*packed, aa.data(), pa[b].col(t).data());
       }
-      fargs.push_back({pu[b].data(), pa[b].data(), gu[b].data(), ga[b].data(), avatars[b](kScaleOffset, 19), y[b].data()});
+      fargs.push_back({pu[b].data(), pa[b].data(), gu[b].data(), ga[b].data(), avatars[b](kScaleOffset, 19), y[b].data(), 0, 0});
     }
     k->forward(*packed, fargs.data(), kAvatars);
     for (int b = 0; b < kAvatars; ++b) {
