@@ -17,9 +17,10 @@
 // Each cue is a squared angle over its spread; their sum is low-pass
 // filtered and turned into probabilities (softmax). The target changes only
 // when a candidate leads with probability >= switch_probability, by at least
-// switch_margin, for dwell_s (holding: hold_switch_probability and
-// hold_dwell_s): this dwell and hysteresis keep the target from flickering
-// between neighbouring objects.
+// switch_margin, for dwell_s; once a hold has lasted settle_s, only with
+// hold_switch_probability for hold_dwell_s. This dwell and hysteresis keep
+// the target from flickering between neighbouring objects. The defaults
+// were tuned on generated sessions (scene/README.md, "Proof").
 //
 // Idle (the hand down and still) and retraction (the hand going back down)
 // keep the last target and never switch. Why: the network is trained on
