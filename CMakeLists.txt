@@ -13,6 +13,7 @@ option(DEIXIS_SANITIZE "Build with address and undefined-behaviour sanitizers" O
 option(DEIXIS_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEIXIS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DEIXIS_BUILD_DEVICES "Build the HID device drivers (hidapi, libusb, zlib)" ON)
+option(DEIXIS_BUILD_SERVICE "Build deixisd, the service between sites (libenet, libsodium)" ON)
 option(DEIXIS_FUZZ "Build libFuzzer targets (clang only)" OFF)
 set(DEIXIS_ARCH "" CACHE STRING
     "Target instruction set for the project's own programs, e.g. x86-64-v3 or native (default: the compiler's baseline)")
@@ -58,15 +59,15 @@ if(DEIXIS_BUILD_DEVICES)
   add_subdirectory(devices)
 endif()
 # Later layers, each in its own folder, join when present.
-foreach(layer scene pipeline capi service)
+foreach(layer scene pipeline capi service viewer)
+  if(layer STREQUAL "service" AND NOT DEIXIS_BUILD_SERVICE)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()
 endforeach()
 add_subdirectory(cli)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/CMakeLists.txt)
-  add_subdirectory(viewer)
-endif()
 
 if(DEIXIS_BUILD_TESTS)
   enable_testing()
@@ -80,6 +81,17 @@ endif()
 include(CMakePackageConfigHelpers)
 install(TARGETS deixis_io deixis_features deixis_engine deixis_ik deixis_weights
         EXPORT deixisTargets)
+set(DEIXIS_EXPORTED_DEVICES OFF)
+if(TARGET deixis_devices)
+  install(TARGETS deixis_devices EXPORT deixisTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY devices/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/deixis/devices FILES_MATCHING PATTERN "*.hpp"
+          PATTERN fuzz EXCLUDE)
+  set(DEIXIS_EXPORTED_DEVICES ON)
+endif()
+# The built-in weights as a file too (the same bytes that are compiled in), and the licence.
+install(FILES weights/deixis-default.bin weights/deixis-default.provenance.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/deixis)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/deixis)
 install(EXPORT deixisTargets NAMESPACE deixis:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/deixis)
 configure_package_config_file(cmake/deixisConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/deixisConfig.cmake

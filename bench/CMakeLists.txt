@@ -30,3 +30,12 @@ if(TARGET deixis_scene)
   target_link_libraries(bench_scene PRIVATE benchmark::benchmark deixis::scene deixis_warnings)
   target_include_directories(bench_scene PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+
+# Pipeline: one Avatar frame (resampling, network, IK) beside the bare Retargeter frame (bench/README.md, "## Pipeline").
+if(TARGET deixis_pipeline)
+  add_executable(bench_pipeline bench_pipeline.cpp)
+  target_link_libraries(bench_pipeline PRIVATE benchmark::benchmark deixis::pipeline deixis::engine deixis::weights
+                        deixis_warnings)
+  target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(bench_pipeline PRIVATE DEIXIS_DEMO_SESSION="${PROJECT_SOURCE_DIR}/examples/demo-session.csv")
+endif()

@@ -12,7 +12,13 @@
 #include "../ik/skeleton_json.hpp"
 #include "../io/file_io.hpp"
 #include "../pipeline/avatar.hpp"
+#include "../pipeline/convention_map.hpp"
 #include "../pipeline/network_frame.hpp"
+#include "../scene/room_json.hpp"
+#include "../scene/target_inference.hpp"
+#ifdef DEIXIS_HAVE_VIEWER
+#include "../viewer/report.hpp"
+#endif
 #include "session_csv.hpp"
 
 namespace {
@@ -36,6 +42,14 @@ void print_usage(std::FILE* out) {
                "                          adult skeleton at the avatar's height)\n"
                "  --ik ccd|fabrik         the IK solver for the upper body (default ccd)\n"
                "  --bvh FILE              also write the solved upper body as BVH (30 fps, avatar's room)\n"
+               "  --user-room FILE        the user's room (scene/README.md); with --avatar-room, the targets are\n"
+               "                          inferred from the motion when the session has no target columns\n"
+               "  --avatar-room FILE      the avatar's room, its objects corresponding to the user's\n"
+               "  --infer-targets         infer the targets even where the session has target columns\n"
+               "  --transition-frames N   a target switch glides over N frames (default 15; 0: a step, as the\n"
+               "                          official code feeds it)\n"
+               "  --html FILE             also write a self-contained HTML report (the viewer with the session,\n"
+               "                          the avatar's motion and its skeleton inside; opens in any browser)\n"
                "  --bvh-axes model|right-handed  the BVH's coordinates: the CSV's (default; left-handed, so\n"
                "                          right-handed tools such as Blender show a mirror image) or\n"
                "                          right-handed y-up with z negated (the right arm stays right)\n"
@@ -76,13 +90,39 @@ void append_number(std::string& s, double v) {
   s += buf;
 }
 
+// The HTML report: the viewer with the session, the output and the BVH inlined.
+deixis::Status write_report(const std::string& html_path, const std::string& session_path, const std::string& output_csv,
+                            const std::string& bvh_path) {
+#ifdef DEIXIS_HAVE_VIEWER
+  deixis::ReportInputs in;
+  if (deixis::Status s = deixis::read_file(session_path, in.session_csv); !s) return s;
+  in.session_name = session_path.substr(session_path.find_last_of('/') + 1);
+  in.output_csv = output_csv;
+  in.output_name = "avatar.csv";
+  if (!bvh_path.empty()) {
+    if (deixis::Status s = deixis::read_file(bvh_path, in.bvh); !s) return s;
+    in.bvh_name = bvh_path.substr(bvh_path.find_last_of('/') + 1);
+  }
+  return deixis::write_html_report(html_path, in);
+#else
+  (void)session_path;
+  (void)output_csv;
+  (void)bvh_path;
+  return deixis::Status::error(html_path + ": this build of deixis has no viewer (viewer/ was not built)");
+#endif
+}
+
 }  // namespace
 
 int run_retarget(int argc, char** argv) {
-  std::string weights_path, out_path, session_path, skeleton_path, bvh_path;
+  std::string weights_path, out_path, session_path, skeleton_path, bvh_path, html_path, user_room_path,
+      avatar_room_path;
+  bool infer_targets = false;
+  int transition_frames = deixis::AvatarSettings{}.transition_frames;
   deixis::ik::BvhOptions bvh_options;
   deixis::IkSolver ik_solver = deixis::IkSolver::ccd;  // the more robust of the two (ik/README.md)
   std::string user_root_text, avatar_root_text = "0,0,0,0";
+  bool avatar_root_given = false;
   float user_height = deixis::kTrainingHeightMetres, avatar_height = -1.0f;
   deixis::ActionMode mode = deixis::ActionMode::automatic;
   deixis::Hand hand = deixis::Hand::right;
@@ -105,6 +145,19 @@ int run_retarget(int argc, char** argv) {
       if (!value(skeleton_path)) return fail("--skeleton needs a file");
     } else if (a == "--bvh") {
       if (!value(bvh_path)) return fail("--bvh needs a file");
+    } else if (a == "--user-room") {
+      if (!value(user_room_path)) return fail("--user-room needs a file");
+    } else if (a == "--avatar-room") {
+      if (!value(avatar_room_path)) return fail("--avatar-room needs a file");
+    } else if (a == "--infer-targets") {
+      infer_targets = true;
+    } else if (a == "--transition-frames") {
+      double n = 0;
+      if (!value(v) || !deixis::cli::parse_number(v, n) || n != std::floor(n) || n < 0 || n > 300)
+        return fail("--transition-frames needs a whole number of frames, 0 to 300");
+      transition_frames = static_cast<int>(n);
+    } else if (a == "--html") {
+      if (!value(html_path)) return fail("--html needs a file");
     } else if (a == "--bvh-axes") {
       if (!value(v)) return fail("--bvh-axes needs model or right-handed");
       if (v == "model") bvh_options.axes = deixis::ik::BvhAxes::model;
@@ -123,6 +176,7 @@ int run_retarget(int argc, char** argv) {
       if (!value(user_root_text)) return fail("--user-root needs x,y,z,yaw_deg");
     } else if (a == "--avatar-root") {
       if (!value(avatar_root_text)) return fail("--avatar-root needs x,y,z,yaw_deg");
+      avatar_root_given = true;
     } else if (a == "--mode") {
       if (!value(v)) return fail("--mode needs pointing, touching or auto");
       if (v == "pointing") mode = deixis::ActionMode::pointing;
@@ -157,9 +211,24 @@ int run_retarget(int argc, char** argv) {
     if (!model) return fail(model.status.message());
   }
 
+  if (user_room_path.empty() != avatar_room_path.empty())
+    return fail("--user-room and --avatar-room go together (the targets need both rooms)");
+  if (infer_targets && user_room_path.empty()) return fail("--infer-targets needs --user-room and --avatar-room");
+  const bool have_rooms = !user_room_path.empty();
+  deixis::scene::Room user_room, avatar_room;
+  if (have_rooms) {
+    auto u = deixis::scene::load_room(user_room_path);
+    if (!u) return fail(u.status.message());
+    auto r = deixis::scene::load_room(avatar_room_path);
+    if (!r) return fail(r.status.message());
+    user_room = std::move(u.value);
+    avatar_room = std::move(r.value);
+  }
+
   std::vector<deixis::cli::SessionFrame> frames;
   std::string error;
-  if (!deixis::cli::read_session_csv(session_path, frames, error)) return fail(error);
+  if (!deixis::cli::read_session_csv(session_path, frames, error, !have_rooms)) return fail(error);
+  const bool inferring = have_rooms && (infer_targets || !frames.front().has_targets);
 
   deixis::AvatarSettings settings;  // the session is in the model's convention
   settings.user_height_m = user_height;
@@ -167,11 +236,35 @@ int run_retarget(int argc, char** argv) {
   settings.user_hand = hand;
   settings.mode = mode;
   settings.ik_solver = ik_solver;
-  settings.calibrate_user_root = user_root_text.empty();  // the first frame's head position and heading
-  if (!settings.calibrate_user_root && !parse_root(user_root_text, settings.user_root))
-    return fail("--user-root '" + user_root_text + "': expected x,y,z,yaw_deg");
-  if (!parse_root(avatar_root_text, settings.avatar_root))
-    return fail("--avatar-root '" + avatar_root_text + "': expected x,y,z,yaw_deg");
+  settings.transition_frames = transition_frames;
+  // Roots: the options, else the rooms' placements, else the first frame's
+  // head (the user) and the origin (the avatar).
+  const auto placement = [](const deixis::RootFrame& r) {
+    deixis::RootPlacement p;
+    p.position = r.origin_world;
+    p.yaw_deg = r.yaw / deixis::kRadiansPerDegree;
+    return p;
+  };
+  settings.calibrate_user_root = user_root_text.empty() && !have_rooms;
+  if (!user_root_text.empty()) {
+    if (!parse_root(user_root_text, settings.user_root))
+      return fail("--user-root '" + user_root_text + "': expected x,y,z,yaw_deg");
+  } else if (have_rooms) {
+    settings.user_root = placement(user_room.placement_world);
+  }
+  if (avatar_root_given || !have_rooms) {
+    if (!parse_root(avatar_root_text, settings.avatar_root))
+      return fail("--avatar-root '" + avatar_root_text + "': expected x,y,z,yaw_deg");
+  } else {
+    settings.avatar_root = placement(avatar_room.placement_world);
+  }
+  deixis::scene::TargetInference inference;
+  if (have_rooms) {
+    deixis::scene::InferenceSettings is;
+    is.hand = hand;
+    is.user_scale = deixis::scale_from_height(user_height);
+    if (const deixis::Status s = inference.configure(is, user_room, avatar_room); !s) return fail(s.message());
+  }
   std::unique_ptr<deixis::ik::Skeleton> skeleton;
   if (!skeleton_path.empty()) {
     skeleton = std::make_unique<deixis::ik::Skeleton>();
@@ -189,7 +282,9 @@ int run_retarget(int argc, char** argv) {
   std::string out = "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,"
                     "hand_px,hand_py,hand_pz,hand_qx,hand_qy,hand_qz,hand_qw,tip_px,tip_py,tip_pz";
   for (int k = 0; k < deixis::kOutputs; ++k) out += ",y" + std::to_string(k);
-  out += ",ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz\n";
+  out += ",ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz";
+  if (inferring) out += ",target_user_id,target_avatar_id,target_action,target_confidence";
+  out += "\n";
   std::uint64_t written = 0, last_serial = 0;
   for (const auto& f : frames) {
     // One row of the session: all three sources at the row's time. At
@@ -200,7 +295,14 @@ int run_retarget(int argc, char** argv) {
     in.head_world = deixis::Pose{f.user.head_position, f.user.head_rotation};
     in.wrist_world = deixis::Pose{f.user.hand_position, f.user.hand_rotation};
     in.fingertip_world = f.user.fingertip_position;
-    const deixis::AvatarStatus status = avatar.step(in, f.user_target_world, f.avatar_target_world);
+    Eigen::Vector3f user_target = f.user_target_world, avatar_target = f.avatar_target_world;
+    const deixis::scene::InferredTarget* inferred = nullptr;
+    if (inferring) {
+      inferred = &inference.update(f.time, in.head_world, in.fingertip_world);
+      user_target = inferred->user_target_world;
+      avatar_target = inferred->avatar_target_world;
+    }
+    const deixis::AvatarStatus status = avatar.step(in, user_target, avatar_target);
     if (status == deixis::AvatarStatus::ik_failed)
       return fail(session_path + ": frame " + std::to_string(f.frame) + ": IK could not pose the avatar");
     if (status != deixis::AvatarStatus::ok && status != deixis::AvatarStatus::source_held)
@@ -231,6 +333,14 @@ int run_retarget(int argc, char** argv) {
       for (int k = 0; k < deixis::kOutputs; ++k) append_number(out, e.y(k));
       for (int k = 0; k < 3; ++k) append_number(out, latest.pose.position_world[static_cast<std::size_t>(solved.tip)](k));
       for (int k = 0; k < 3; ++k) append_number(out, latest.pose.position_world[static_cast<std::size_t>(solved.head)](k));
+      if (inferred) {
+        out += ",";
+        out += inferred->has_target ? inferred->user_object_id : "";
+        out += ",";
+        out += inferred->has_target ? inferred->avatar_object_id : "";
+        out += inferred->action == deixis::DeicticAction::touching ? ",touching" : ",pointing";
+        append_number(out, inferred->confidence);
+      }
       out += "\n";
     }
   }
@@ -253,8 +363,13 @@ int run_retarget(int argc, char** argv) {
     drop_bvh();
     return fail(saved.message());
   }
-  std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s (weights: %s)\n", static_cast<std::size_t>(written),
-               out_path.c_str(), bvh_path.empty() ? "" : ", ", bvh_path.c_str(),
-               weights_path.empty() ? "built-in default" : weights_path.c_str());
+  if (!html_path.empty()) {
+    const deixis::Status report = write_report(html_path, session_path, out, bvh_path);
+    if (!report) return fail(report.message());
+  }
+  std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s%s%s (weights: %s)\n", static_cast<std::size_t>(written),
+               out_path.c_str(), bvh_path.empty() ? "" : ", ", bvh_path.c_str(), html_path.empty() ? "" : ", ",
+               html_path.c_str(), weights_path.empty() ? "built-in default" : weights_path.c_str());
+  if (!html_path.empty()) std::fprintf(stderr, "deixis retarget: open %s in a browser to see the user and the avatar\n", html_path.c_str());
   return 0;
 }

@@ -23,6 +23,7 @@ struct SessionFrame {
   TrackingSample_world user;
   Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();
   Eigen::Vector3f avatar_target_world = Eigen::Vector3f::Zero();
+  bool has_targets = true;  ///< false: the session has no target columns (they are inferred from rooms)
 };
 
 /// A quaternion whose length is off by more than this is refused rather than
@@ -40,7 +41,10 @@ inline bool parse_number(const std::string& cell, double& out) {
   return end == cell.c_str() + cell.size() && errno != ERANGE;
 }
 
-inline bool read_session_csv(const std::string& path, std::vector<SessionFrame>& frames, std::string& error) {
+/// With `require_targets` false, the six target columns may be absent
+/// together (every frame then has has_targets false).
+inline bool read_session_csv(const std::string& path, std::vector<SessionFrame>& frames, std::string& error,
+                             bool require_targets = true) {
   CsvTable table;
   if (!read_csv_table(path, table, error)) return false;
   const auto find = [&](const std::string& name) -> int {
@@ -54,11 +58,19 @@ inline bool read_session_csv(const std::string& path, std::vector<SessionFrame>&
       "tip_py",  "tip_pz",  "user_target_x", "user_target_y", "user_target_z", "avatar_target_x",
       "avatar_target_y", "avatar_target_z"};
   constexpr int kRequired = sizeof(required) / sizeof(required[0]);
+  constexpr int kFirstTarget = 18;
   int col[kRequired];
+  bool any_target = false;
+  for (int k = kFirstTarget; k < kRequired; ++k) any_target = any_target || find(required[k]) >= 0;
+  const bool has_targets = require_targets || any_target;
+  const int needed = has_targets ? kRequired : kFirstTarget;
   for (int k = 0; k < kRequired; ++k) {
     col[k] = find(required[k]);
-    if (col[k] < 0) {
-      error = path + ":1: missing column '" + std::string(required[k]) + "'";
+    if (col[k] < 0 && k < needed) {
+      error = path + ":1: missing column '" + std::string(required[k]) + "'" +
+              (k >= kFirstTarget && require_targets
+                   ? " (or give --user-room and --avatar-room to infer the targets from the motion)"
+                   : "");
       return false;
     }
   }
@@ -72,8 +84,8 @@ inline bool read_session_csv(const std::string& path, std::vector<SessionFrame>&
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
     const std::string where_line = path + ":" + std::to_string(table.line_numbers[r]);
-    double v[kRequired];
-    for (int k = 0; k < kRequired; ++k) {
+    double v[kRequired] = {};
+    for (int k = 0; k < needed; ++k) {
       const std::string& cell = row[static_cast<std::size_t>(col[k])];
       const std::string where = where_line + ":" + std::to_string(col[k] + 1) + ": column '" + required[k] + "'";
       if (!parse_number(cell, v[k])) {
@@ -126,6 +138,7 @@ inline bool read_session_csv(const std::string& path, std::vector<SessionFrame>&
     f.user.fingertip_position = vec(15);
     f.user_target_world = vec(18);
     f.avatar_target_world = vec(21);
+    f.has_targets = has_targets;
     frames.push_back(f);
   }
   return true;

@@ -30,7 +30,8 @@ set(DEIXIS_DEVICES_PARSER_SOURCES
   pose_filter.cpp
   light_tracker.cpp
   pose_replay.cpp
-  tracking_source.cpp)
+  tracking_source.cpp
+  lh1_angles.cpp)
 
 add_library(deixis_devices STATIC ${DEIXIS_DEVICES_PARSER_SOURCES} hidapi_device.cpp)
 add_library(deixis::devices ALIAS deixis_devices)
