@@ -13,7 +13,7 @@ jobs="${DEIXIS_JOBS:-2}"
 
 packages=(cmake make g++ clang libclang-rt-dev pkg-config libeigen3-dev nlohmann-json3-dev catch2
           libbenchmark-dev libhidapi-dev libusb-1.0-0-dev zlib1g-dev python3 python3-torch python3-numpy
-          python3-scipy nodejs chromium mono-mcs mono-runtime)
+          python3-scipy nodejs chromium mono-mcs mono-runtime libsodium-dev libenet-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -34,9 +34,12 @@ cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure
 
 echo "== sanitizer build (clang, address + undefined, fuzzers)"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
   -DDEIXIS_SANITIZE=ON -DDEIXIS_FUZZ=ON -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=OFF -DDEIXIS_WERROR="$werror" > /dev/null
 cmake --build build-sanitize -j"$jobs"
 # The Python training tests do not run C++ code; they ran in the first pass.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -E '^(training_|weights_export_test)'
+
+echo "== aarch64 build under QEMU (tests/run_aarch64.sh)"
+bash tests/run_aarch64.sh
