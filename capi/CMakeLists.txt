@@ -6,7 +6,10 @@ add_library(deixis_shared SHARED deixis_c.cpp)
 target_link_libraries(deixis_shared PRIVATE deixis::pipeline deixis::engine deixis::ik deixis::weights
                       $<BUILD_INTERFACE:deixis_warnings>)
 # Symbols of the static pipeline stay inside the library.
-target_link_options(deixis_shared PRIVATE "LINKER:--exclude-libs,ALL" "LINKER:--no-undefined")
+target_link_options(deixis_shared PRIVATE "LINKER:--exclude-libs,ALL")
+if(NOT DEIXIS_SANITIZE)  # under the sanitizers their runtime comes with the executable (or LD_PRELOAD)
+  target_link_options(deixis_shared PRIVATE "LINKER:--no-undefined")
+endif()
 
 add_library(deixis_static STATIC ${DEIXIS_C_SOURCES})
 target_link_libraries(deixis_static PRIVATE deixis::engine deixis::ik deixis::weights deixis::io
