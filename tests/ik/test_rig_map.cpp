@@ -794,3 +794,74 @@ TEST_CASE("a rig read from a BVH file takes the BVH writer's own rotations", "[i
   CHECK(bad.message().find("test_rig.json") != std::string::npos);
   CHECK(rig->bone_count == 0);
 }
+
+TEST_CASE("a rig whose mapped bones coincide at rest asks for an explicit rest correction", "[ik][rig][errors]") {
+  const Skeleton s = default_skeleton();
+  std::string text = slurp(kData + "test_rig.json");
+  // tr_spine_b and tr_spine_c moved onto tr_spine_a: Spine's direction is lost.
+  for (const char* bone : {"tr_spine_b", "tr_spine_c"}) {
+    const std::size_t at = text.find(std::string("{\"name\": \"") + bone + "\"");
+    REQUIRE(at != std::string::npos);
+    const std::size_t offset = text.find("\"offset\": [", at);
+    const std::size_t close = text.find(']', offset);
+    text = text.substr(0, offset) + "\"offset\": [0, 0, 0" + text.substr(close);
+  }
+  auto rig = std::make_unique<Rig>();
+  REQUIRE(parse_rig_json(text, "rig.json", *rig));
+  const deixis::Result<RigMapDesc> desc = load_rig_map_json(kData + "test_rig_map.json");
+  REQUIRE(desc);
+  const deixis::Result<RigMap> map = bind_rig_map(desc.value, "map.json", s, *rig);
+  INFO(map.status.message());
+  CHECK_FALSE(map);
+  CHECK(map.status.message().find("map.json: joints.Spine: bones 'tr_spine_a' and 'tr_spine_c' are at one place at rest") == 0);
+}
+
+TEST_CASE("damaged rig and map files never crash the loaders", "[ik][rig][errors]") {
+  // Random byte changes, insertions, deletions and truncations of both files:
+  // each load ends with a status (ok or a message naming the file); a map that
+  // parses binds or says why. Run under ASan/UBSan by tests/run_all.sh.
+  const Skeleton s = default_skeleton();
+  const std::string rig_text = slurp(kData + "test_rig.json");
+  const std::string map_text = slurp(kData + "test_rig_map.json");
+  const auto good_rig = load_rig_or_fail(kData + "test_rig.json");
+  std::mt19937 rng(99);
+  const std::string alphabet = "{}[]\",:0123456789.-+eE nulltruefalse\\x\n\t\x01\xff";
+  const auto damage = [&](std::string t) {
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < edits && !t.empty(); ++k) {
+      const std::size_t at = rng() % t.size();
+      switch (rng() % 4) {
+        case 0: t[at] = alphabet[rng() % alphabet.size()]; break;
+        case 1: t.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+        case 2: t.erase(at, 1 + rng() % 8); break;
+        default: t.resize(at); break;
+      }
+    }
+    return t;
+  };
+  int rig_ok = 0, map_ok = 0, bound = 0;
+  auto rig = std::make_unique<Rig>();
+  for (int i = 0; i < 1500; ++i) {
+    const deixis::Status st = parse_rig_json(damage(rig_text), "rig.json", *rig);
+    if (st) {
+      ++rig_ok;
+    } else {
+      CHECK(st.message().rfind("rig.json", 0) == 0);
+    }
+    const deixis::Result<RigMapDesc> d = parse_rig_map_json(damage(map_text), "map.json");
+    if (!d) {
+      CHECK(d.status.message().rfind("map.json", 0) == 0);
+      continue;
+    }
+    ++map_ok;
+    const deixis::Result<RigMap> m = bind_rig_map(d.value, "map.json", s, *good_rig);
+    if (m) {
+      ++bound;
+      CHECK(m.value.valid);
+    } else {
+      CHECK(m.status.message().rfind("map.json: ", 0) == 0);
+    }
+  }
+  std::printf("damaged files: %d of 1500 rigs and %d maps still parsed (%d bound); every other load said why\n", rig_ok,
+              map_ok, bound);
+}
