@@ -79,28 +79,35 @@ class RetargeterBatch {
     s.has_input = true;
   }
 
-  /// One frame for every avatar that has an input: each avatar's own work
-  /// (features, windows), then the gating of the avatars whose targets
-  /// moved in one call, the rest of the network of all of them in one call,
-  /// then each avatar's autoregressive row and effectors. Inputs are consumed.
+  /// One frame for every avatar that has an input, in chunks of avatars:
+  /// each avatar's own work (features, windows), then the gating of the
+  /// chunk's avatars whose targets moved in one call, the rest of the
+  /// network of the chunk in one call, then each avatar's autoregressive row
+  /// and effectors. Inputs are consumed.
   void step() noexcept {
-    int stepping = 0, gating = 0;
-    for (std::size_t k = 0; k < slots_.size(); ++k) {
-      Slot& s = slots_[k];
-      if (!s.avatar || !s.has_input) continue;
-      s.has_input = false;
-      Retargeter& r = *s.avatar;
-      s.status = r.begin_step(s.user, s.user_target_world, s.avatar_target_world);
-      if (s.status != StepStatus::ok) continue;
-      if (r.gate_pending_) gate_args_[static_cast<std::size_t>(gating++)] = r.gate_args();
-      forward_args_[static_cast<std::size_t>(stepping)] = r.forward_args();
-      in_step_[static_cast<std::size_t>(stepping++)] = &r;
+    // Chunks of kChunk avatars go through all four phases before the next
+    // chunk starts, so an avatar's windows and products (about 20 KB) are
+    // still in cache from one phase to the next.
+    std::size_t k = 0;
+    while (k < slots_.size()) {
+      int stepping = 0, gating = 0;
+      for (; k < slots_.size() && stepping < kChunk; ++k) {
+        Slot& s = slots_[k];
+        if (!s.avatar || !s.has_input) continue;
+        s.has_input = false;
+        Retargeter& r = *s.avatar;
+        s.status = r.begin_step(s.user, s.user_target_world, s.avatar_target_world);
+        if (s.status != StepStatus::ok) continue;
+        if (r.gate_pending_) gate_args_[static_cast<std::size_t>(gating++)] = r.gate_args();
+        forward_args_[static_cast<std::size_t>(stepping)] = r.forward_args();
+        in_step_[static_cast<std::size_t>(stepping++)] = &r;
+      }
+      if (stepping == 0) continue;
+      const NetworkKernels& kern = *in_step_[0]->kernels_;
+      if (gating > 0) kern.gate(model_->packed, gate_args_.data(), gating);
+      kern.forward(model_->packed, forward_args_.data(), stepping);
+      for (int j = 0; j < stepping; ++j) in_step_[static_cast<std::size_t>(j)]->finish_step();
     }
-    if (stepping == 0) return;
-    const NetworkKernels& kern = *in_step_[0]->kernels_;
-    if (gating > 0) kern.gate(model_->packed, gate_args_.data(), gating);
-    kern.forward(model_->packed, forward_args_.data(), stepping);
-    for (int k = 0; k < stepping; ++k) in_step_[static_cast<std::size_t>(k)]->finish_step();
   }
 
   /// The last step's result for one avatar (rejected_invalid_setup for an id
@@ -122,6 +129,8 @@ class RetargeterBatch {
     Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();
     Eigen::Vector3f avatar_target_world = Eigen::Vector3f::Zero();
   };
+
+  static constexpr int kChunk = 8;  ///< avatars per pass (a multiple of the kernels' blocks)
 
   std::shared_ptr<const ModelWeights> model_;
   std::vector<Slot> slots_;
