@@ -117,7 +117,6 @@ class ControlServer {
 };
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 using nlohmann::json;
 
 json vec_json(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }

@@ -139,7 +139,6 @@ class Daemon : public LinkHandler {
   std::uint64_t websocket_generation_ = 0;
   double started_at_ = 0.0, cpu_at_start_ = 0.0;
   double next_metrics_log_ = 0.0;
-  std::uint64_t frame_counter_ = 0;
   LatencyHistogram output_latency_;
   alignas(16) std::uint8_t packet_[2048];
   char json_[8192];
