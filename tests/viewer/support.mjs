@@ -29,7 +29,7 @@ export const CHROMIUM_FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '-
 
 /// A fresh browser profile; the page's console errors and any request that is not a file are recorded.
 export async function openBrowser(a, viewport = { width: 1280, height: 860 }) {
-  const { chromium } = createRequire(path.join(a['node-modules'], 'noop.js'))('playwright-core');
+  const { chromium } = createRequire(path.resolve(a['node-modules'], 'noop.js'))('playwright-core');
   const profile = mkdtempSync(path.join(os.tmpdir(), 'deixis-viewer-profile-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: a.chromium, headless: true, args: CHROMIUM_FLAGS, viewport, deviceScaleFactor: 1, timeout: 30000,

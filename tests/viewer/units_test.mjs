@@ -5,7 +5,7 @@
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { plainDecimal } from '../../viewer/src/numbers.js';
-import { parseCsv, csvKind, SESSION_REQUIRED } from '../../viewer/src/csv.js';
+import { parseCsv, csvKind, SESSION_REQUIRED, SESSION_TRACKING, OUTPUT_REQUIRED } from '../../viewer/src/csv.js';
 import { parseBvh, BvhPoser } from '../../viewer/src/bvh.js';
 import { rayErrors, headingDeg, deicticActs } from '../../viewer/src/analysis.js';
 import { parseRoom } from '../../viewer/src/room.js';
@@ -142,4 +142,27 @@ test('rooms: deixis-room version 1, errors naming the field; datasets refuse mis
   assert.throws(() => buildDataset({ session: s, output: { ...oneFrame, rows: 1 }, names: { session: 's.csv', output: 'o.csv' } }), /o\.csv: has 1 frames, the session s\.csv has 2/);
   const d = buildDataset({ session: s, avatarRoom: room, names: {} });
   assert.equal(d.avatarYawDeg, 30);  // the room's placement sets the avatar's root yaw
+});
+
+test('inferred targets: the output names objects of the rooms; the viewer places them', () => {
+  const tracking = SESSION_TRACKING.join(',');
+  const trow = (t) => SESSION_TRACKING.map((c) => (c === 'time' ? t : c.endsWith('_qw') ? 1 : c.includes('_q') ? 0 : 0.5)).join(',');
+  const s = parseCsv(`${tracking}\n${trow(0)}\n${trow(1)}\n${trow(2)}\n`, 'tracking.csv', SESSION_REQUIRED);
+  assert.equal(s.columns.user_target_x, undefined);  // tracking alone is a session
+  assert.equal(csvKind(`${tracking}\n`), 'session');
+  const outCols = OUTPUT_REQUIRED;
+  const orow = (t, u, a, act) => `${outCols.map((c) => (c === 'time' ? t : c.endsWith('_qw') ? 1 : c.includes('_q') ? 0 : 0.25)).join(',')},${u},${a},${act},0.9`;
+  const header = `${outCols.join(',')},target_user_id,target_avatar_id,target_action,target_confidence`;
+  const o = parseCsv(`${header}\n${orow(0, '', '', '')}\n${orow(1, 'lamp', 'floor-lamp', 'pointing')}\n${orow(2, 'lamp', 'floor-lamp', 'pointing')}\n`, 'out.csv', OUTPUT_REQUIRED);
+  const room = (id, p) => parseRoom(JSON.stringify({ format: 'deixis-room', version: 1, placement: { position: [0, 0, 0] },
+    objects: [{ id, label: id, position: p, box: { size: [0.3, 0.3, 0.3] } }] }), `${id}.json`);
+  const d = buildDataset({ session: s, output: o, userRoom: room('lamp', [1, 2, 3]), avatarRoom: room('floor-lamp', [-1, 0.5, 2]), names: { output: 'out.csv' } });
+  const c = d.session.columns;
+  assert.ok(Number.isNaN(c.user_target_x[0]) && Number.isNaN(c.avatar_target_z[0]));
+  assert.deepEqual([c.user_target_x[1], c.user_target_y[1], c.user_target_z[1]], [1, 2, 3]);
+  assert.deepEqual([c.avatar_target_x[2], c.avatar_target_y[2], c.avatar_target_z[2]], [-1, 0.5, 2]);
+  assert.ok(Number.isNaN(d.avatar.he[0]) && Number.isFinite(d.avatar.he[1]));
+  assert.deepEqual(d.acts.map((a) => [a.start, a.end, a.action]), [[0, 1, 'none'], [1, 3, 'pointing']]);
+  assert.throws(() => buildDataset({ session: s, output: o, userRoom: room('cup', [0, 0, 0]), avatarRoom: room('floor-lamp', [0, 0, 0]), names: { output: 'out.csv' } }),
+    /out\.csv, line 3, column target_user_id: object 'lamp' is not in the user's room/);
 });

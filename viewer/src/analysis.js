@@ -7,7 +7,8 @@
 //   above the target); and the fingertip-to-target distance PE, metres;
 // - the deictic acts (runs of frames with one target pair), each act's action
 //   (touching when the user's target is within 0.8 m x scale of the user's
-//   root, as `deixis retarget --mode auto`), and its states Gaze, Begin,
+//   root, as `deixis retarget --mode auto`, or as the output CSV's
+//   target_action says when the targets were inferred), and its states Gaze, Begin,
 //   completion state (CS) and End, from the user's motion unless the session
 //   carries them (a `state` column, or `completion_state` 0/1).
 
@@ -55,8 +56,9 @@ export function deicticActs(s, rootOrigin, scale = 1) {
   const c = s.columns, n = s.rows;
   const acts = [];
   let start = 0;
+  // NaN (no target on that frame) equals NaN here: a run without a target is one act too.
   const same = (i, j) => ['user_target_x', 'user_target_y', 'user_target_z', 'avatar_target_x', 'avatar_target_y', 'avatar_target_z']
-    .every((k) => c[k][i] === c[k][j]);
+    .every((k) => Object.is(c[k][i], c[k][j]));
   for (let i = 1; i <= n; ++i) {
     if (i === n || !same(i, start)) { acts.push({ start, end: i }); start = i; }
   }
@@ -80,7 +82,9 @@ export function deicticActs(s, rootOrigin, scale = 1) {
   for (const act of acts) {
     const i0 = act.start;
     const tx = c.user_target_x[i0] - rootOrigin[0], ty = c.user_target_y[i0] - rootOrigin[1], tz = c.user_target_z[i0] - rootOrigin[2];
-    act.action = Math.hypot(tx, ty, tz) < 0.8 * scale ? 'touching' : 'pointing';
+    const given = s.text && s.text.target_action && s.text.target_action[i0];
+    act.action = given === 'touching' || given === 'pointing' ? given
+      : Number.isNaN(tx) ? 'none' : Math.hypot(tx, ty, tz) < 0.8 * scale ? 'touching' : 'pointing';
     act.gaze = act.begin = act.cs = act.endState = -1;
     if (explicitState) {
       for (let i = act.start; i < act.end; ++i) {

@@ -11,13 +11,17 @@ const pose7 = (p) => [`${p}_px`, `${p}_py`, `${p}_pz`, `${p}_qx`, `${p}_qy`, `${
 const xyz = (p) => [`${p}_x`, `${p}_y`, `${p}_z`];
 const pxyz = (p) => [`${p}_px`, `${p}_py`, `${p}_pz`];
 
-export const SESSION_REQUIRED = ['time', ...pose7('head'), ...pose7('hand'), ...pxyz('tip'),
-  ...xyz('user_target'), ...xyz('avatar_target')];
+// The session's tracking; its targets are optional as a whole (deixis retarget
+// --user-room/--avatar-room infers them, and the output CSV names the objects).
+export const SESSION_TRACKING = ['time', ...pose7('head'), ...pose7('hand'), ...pxyz('tip')];
+export const SESSION_TARGETS = [...xyz('user_target'), ...xyz('avatar_target')];
+export const SESSION_REQUIRED = [...SESSION_TRACKING, ...SESSION_TARGETS];
 export const OUTPUT_REQUIRED = ['time', ...pose7('head'), ...pose7('hand'), ...pxyz('tip'),
   ...pxyz('ik_tip'), ...pxyz('ik_head')];
-// Optional text columns a session may carry (the paper's states, the action).
-const TEXT_COLUMNS = ['state', 'action'];
-const OPTIONAL_NUMERIC = ['frame', 'completion_state'];
+// Optional text columns: a session's states and action; the output's inferred
+// targets (object ids in each room, the action).
+const TEXT_COLUMNS = ['state', 'action', 'target_user_id', 'target_avatar_id', 'target_action'];
+const OPTIONAL_NUMERIC = ['frame', 'completion_state', 'target_confidence'];
 
 function splitLines(text) {
   const lines = text.split('\n');
@@ -31,7 +35,7 @@ export function csvKind(text) {
   const nl = text.indexOf('\n');
   const header = (nl < 0 ? text : text.slice(0, nl)).split(',').map((s) => s.trim());
   if (header.includes('ik_tip_px')) return 'output';
-  if (header.includes('user_target_x')) return 'session';
+  if (header.includes('user_target_x') || header.includes('head_px')) return 'session';
   return null;
 }
 
@@ -45,6 +49,8 @@ export function parseCsv(text, file, required) {
   const header = lines[0].split(',').map((s) => s.trim());
   const index = new Map();
   header.forEach((name, k) => { if (!index.has(name)) index.set(name, k); });
+  // A session without any target column is tracking alone; with some of them, all six are needed.
+  if (required === SESSION_REQUIRED && !SESSION_TARGETS.some((n) => index.has(n))) required = SESSION_TRACKING;
   const missing = required.filter((n) => !index.has(n));
   if (missing.length) {
     throw new InputError(file, 'line 1', `missing column${missing.length > 1 ? 's' : ''} ${missing.join(', ')}`);

@@ -14,7 +14,8 @@ const xyzOf = (c, p) => ({ x: c[`${p}_px`] || c[`${p}_x`], y: c[`${p}_py`] || c[
 
 /// parts: { session, output, bvh, userRoom, avatarRoom, names: {session, output, bvh}, avatarYawDeg, userYawDeg }
 export function buildDataset(parts) {
-  const { session, output, bvh } = parts;
+  let { session } = parts;
+  const { output, bvh } = parts;
   if (!session && !output) throw new InputError('(nothing loaded)', '', 'needs a session CSV or a retarget output CSV');
   const names = parts.names || {};
   if (session && output && session.rows !== output.rows) {
@@ -47,6 +48,11 @@ export function buildDataset(parts) {
       d.bvhZSign = best[1];
     }
   }
+  if (session && !session.columns.user_target_x) {
+    // Targets inferred by deixis retarget: the output names an object of each room per frame.
+    session = withRoomTargets(session, output, d.userRoom, d.avatarRoom, names);
+    d.session = session;
+  }
   if (session) {
     const c = session.columns;
     d.userRootOrigin = [c.head_px[0], c.head_py[0], c.head_pz[0]];
@@ -68,6 +74,35 @@ export function buildDataset(parts) {
     d.avatarFloorY = d.avatarRoom ? d.avatarRoom.placement.position[1] - EYE_HEIGHT_M : d.userFloorY;
   }
   return d;
+}
+
+/// A session without target columns, given the target columns from the
+/// output's target_user_id / target_avatar_id and the rooms' objects (their
+/// target positions); NaN where a frame has no target or no room says where
+/// it is. The inferred action comes along as the session's target_action.
+function withRoomTargets(session, output, userRoom, avatarRoom, names) {
+  const rows = session.rows;
+  const cols = { ...session.columns };
+  const text = { ...session.text };
+  const ids = output && output.text;
+  for (const [who, room, idColumn] of [['user', userRoom, 'target_user_id'], ['avatar', avatarRoom, 'target_avatar_id']]) {
+    const x = new Float64Array(rows).fill(NaN), y = new Float64Array(rows).fill(NaN), z = new Float64Array(rows).fill(NaN);
+    const column = ids && ids[idColumn];
+    if (column && room) {
+      const at = new Map(room.objects.map((o) => [o.id, o.position]));
+      for (let i = 0; i < rows; ++i) {
+        const p = at.get(column[i]);
+        if (!p && column[i]) {
+          throw new InputError(names.output || 'output CSV', `line ${i + 2}, column ${idColumn}`,
+            `object '${column[i]}' is not in the ${who}'s room (${room.name || 'its room file'})`);
+        }
+        if (p) { x[i] = p[0]; y[i] = p[1]; z[i] = p[2]; }
+      }
+    }
+    cols[`${who}_target_x`] = x; cols[`${who}_target_y`] = y; cols[`${who}_target_z`] = z;
+  }
+  if (ids && ids.target_action) text.target_action = ids.target_action;
+  return { ...session, columns: cols, text };
 }
 
 /// The act containing frame i, or null.

@@ -208,11 +208,11 @@ function drawMarks() {
   }
 }
 
-// Two decimals, and no '-0.00'.
+// Two decimals, and no '-0.00'; a frame without a target has no error to show.
 const fixed2 = (v) => { const s = v.toFixed(2); return s === '-0.00' ? '0.00' : s; };
 const fmt = {
-  deg: (v) => `${fixed2(v)}°`,
-  cm: (m) => `${fixed2(m * 100)} cm`,
+  deg: (v) => (Number.isFinite(v) ? `${fixed2(v)}°` : 'no target'),
+  cm: (m) => (Number.isFinite(m) ? `${fixed2(m * 100)} cm` : 'no target'),
 };
 function setReadout(id, value, text) {
   const e = document.getElementById(id);

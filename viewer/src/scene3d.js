@@ -119,6 +119,7 @@ export class RoomScene {
     setPoint(P.tip, tip[0], tip[1], tip[2]);
     this.tip.position.copy(P.tip);
     placeRod(this.hand, P.hand, P.tip, 0.006);
+    if (target && !Number.isFinite(target[0])) target = null;  // a frame without a target
     this.target.visible = !!target;
     let reach = 2.5;
     if (target) {
@@ -138,6 +139,7 @@ export class RoomScene {
   setTargetOnly(target) {
     this.markers.visible = false;
     this.ray.visible = false;
+    if (target && !Number.isFinite(target[0])) target = null;
     this.target.visible = !!target;
     if (target) setPoint(this.target.position, target[0], target[1], target[2]);
   }
