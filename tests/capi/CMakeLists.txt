@@ -35,7 +35,13 @@ add_test(NAME capi_c99_equals_cli
                  ${CMAKE_CURRENT_BINARY_DIR}/c99 $<TARGET_FILE:capi_c99_client>)
 add_test(NAME capi_c99_hostile
          COMMAND capi_c99_hostile ${PROJECT_SOURCE_DIR}/weights/deixis-default.bin ${capi_session})
-set_tests_properties(capi_c99_equals_cli capi_c99_hostile PROPERTIES TIMEOUT 120)
+# The same with every avatar setting the CLI has away from its default.
+add_test(NAME capi_c99_equals_cli_settings
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_against_cli.sh $<TARGET_FILE:deixis> ${capi_session}
+                 ${CMAKE_CURRENT_BINARY_DIR}/c99-settings $<TARGET_FILE:capi_c99_client>
+                 --user-height 1.61 --avatar-height 1.79 --user-root 0.1,1.55,-0.2,10 --avatar-root 2,0.2,-1,90
+                 --handedness left --ik fabrik --mode pointing)
+set_tests_properties(capi_c99_equals_cli capi_c99_equals_cli_settings capi_c99_hostile PROPERTIES TIMEOUT 120)
 
 # C#: Runtime/Deixis.cs of the Unity package and a console Main, built with
 # Mono's mcs and run with mono at test time (skipped, 77, without them).

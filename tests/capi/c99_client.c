@@ -3,7 +3,11 @@
  * and checks every value against `deixis retarget`'s output for the same
  * session.
  *
- *   c99_client SESSION.csv CLI_OUTPUT.csv [OUT.csv]
+ *   c99_client [OPTIONS] SESSION.csv CLI_OUTPUT.csv [OUT.csv]
+ *
+ * OPTIONS are the CLI's that are avatar settings (--user-height,
+ * --avatar-height, --user-root, --avatar-root, --handedness, --ik, --mode),
+ * given to both, so that each setting's way through the API is checked.
  *
  * For each row: deixis_avatar_step_frame at the row's time, then
  * deixis_avatar_pose_at at that time (effectors and joints) and
@@ -58,6 +62,42 @@ static void normalise_quaternion(const csv_table* t, size_t row, const int col[4
   for (k = 0; k < 4; ++k) out[k] = (float)(q[k] / n);
 }
 
+/* "x,y,z,yaw" into four floats. */
+static int parse_root(const char* text, float root[4]) {
+  char* end = NULL;
+  int k;
+  for (k = 0; k < 4; ++k) {
+    root[k] = (float)strtod(text, &end);
+    if (end == text || (k < 3 && *end != ',') || (k == 3 && *end != '\0')) return 0;
+    text = end + 1;
+  }
+  return 1;
+}
+
+/* The CLI's options that are avatar settings, into `s`; returns the index
+ * of the first argument that is not an option, or -1. */
+static int parse_options(int argc, char** argv, deixis_avatar_settings* s) {
+  int i;
+  for (i = 1; i < argc && argv[i][0] == '-' && argv[i][1] == '-'; i += 2) {
+    const char* o = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!v) return -1;
+    if (strcmp(o, "--user-height") == 0) s->user_height_m = (float)atof(v);
+    else if (strcmp(o, "--avatar-height") == 0) s->avatar_height_m = (float)atof(v);
+    else if (strcmp(o, "--avatar-root") == 0) { if (!parse_root(v, s->avatar_root)) return -1; }
+    else if (strcmp(o, "--user-root") == 0) {
+      if (!parse_root(v, s->user_root)) return -1;
+      s->calibrate_user_root = 0;
+    } else if (strcmp(o, "--handedness") == 0) s->user_hand = strcmp(v, "left") == 0 ? DEIXIS_HAND_LEFT : DEIXIS_HAND_RIGHT;
+    else if (strcmp(o, "--ik") == 0) s->ik_solver = strcmp(v, "fabrik") == 0 ? DEIXIS_IK_FABRIK : DEIXIS_IK_CCD;
+    else if (strcmp(o, "--mode") == 0)
+      s->mode = strcmp(v, "pointing") == 0 ? DEIXIS_MODE_POINTING
+              : strcmp(v, "touching") == 0 ? DEIXIS_MODE_TOUCHING : DEIXIS_MODE_AUTOMATIC;
+    else return -1;
+  }
+  return i;
+}
+
 static int api_failed(const char* call, deixis_status s, size_t row) {
   fprintf(stderr, "c99_client: row %lu: %s returned %d: %s\n", (unsigned long)row, call, (int)s, deixis_last_error());
   return 1;
@@ -83,7 +123,7 @@ int main(int argc, char** argv) {
   deixis_avatar* avatar = NULL;
   deixis_avatar_settings settings;
   int32_t joints = 0;
-  int tip_joint, head_joint, i, result = 0;
+  int tip_joint, head_joint, i, first, result = 0;
   size_t row, mismatches = 0, compared = 0;
   double worst = 0.0;
   FILE* out = NULL;
@@ -91,10 +131,18 @@ int main(int argc, char** argv) {
   float* joint_world_rot = NULL;
   float* joint_world_pos = NULL;
 
-  if (argc < 3 || argc > 4) {
-    fprintf(stderr, "usage: c99_client SESSION.csv CLI_OUTPUT.csv [OUT.csv]\n");
+  {
+    deixis_status s = deixis_avatar_settings_default(&settings); /* the CLI's defaults */
+    if (s != DEIXIS_OK) return api_failed("deixis_avatar_settings_default", s, 0);
+  }
+  first = parse_options(argc, argv, &settings);
+  if (first < 0 || argc - first < 2 || argc - first > 3) {
+    fprintf(stderr, "usage: c99_client [CLI options: --user-height M --avatar-height M --user-root x,y,z,yaw\n"
+                    "         --avatar-root x,y,z,yaw --handedness H --ik S --mode M] SESSION.csv CLI_OUTPUT.csv [OUT.csv]\n");
     return 2;
   }
+  argv += first - 1; /* argv[1]: the session, as without options */
+  argc -= first - 1;
   if (deixis_abi_version() != DEIXIS_ABI_VERSION) {
     fprintf(stderr, "c99_client: library ABI %d, header %d\n", (int)deixis_abi_version(), DEIXIS_ABI_VERSION);
     return 1;
@@ -124,15 +172,12 @@ int main(int argc, char** argv) {
   {
     deixis_status s = deixis_model_load_default(&model);
     if (s != DEIXIS_OK) return api_failed("deixis_model_load_default", s, 0);
-    /* the CLI's defaults: calibrated user root, avatar root 0, 1.70 m */
-    s = deixis_avatar_settings_default(&settings);
-    if (s != DEIXIS_OK) return api_failed("deixis_avatar_settings_default", s, 0);
     s = deixis_avatar_create(model, &settings, &avatar);
     if (s != DEIXIS_OK) return api_failed("deixis_avatar_create", s, 0);
   }
   deixis_model_release(model); /* the avatar keeps it alive */
   deixis_avatar_joint_count(avatar, &joints);
-  tip_joint = joint_index(avatar, joints, "RightHandIndex4");
+  tip_joint = joint_index(avatar, joints, settings.user_hand == DEIXIS_HAND_LEFT ? "LeftHandIndex4" : "RightHandIndex4");
   head_joint = joint_index(avatar, joints, "Head");
   if (joints <= 0 || tip_joint < 0 || head_joint < 0) {
     fprintf(stderr, "c99_client: %d joints; RightHandIndex4 at %d, Head at %d\n", (int)joints, tip_joint, head_joint);
