@@ -40,6 +40,7 @@ if(DEIXIS_ARCH)
 endif()
 if(DEIXIS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_definitions(DEIXIS_NO_FORCED_UNROLL=1)  # engine/simd/vec.hpp
   add_link_options(-fsanitize=address,undefined)
 endif()
 

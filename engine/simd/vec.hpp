@@ -40,7 +40,12 @@
 
 // Fully unrolled loops: the kernels' loops run over register arrays (gates,
 // accumulators), which stay in registers only when every index is a constant.
-#if defined(__clang__)
+// Sanitizer builds leave the unrolling to the compiler: clang at -O1 with
+// ASan takes many minutes over the forced unrolls, and can refuse them
+// (-Wpass-failed); the arithmetic is the same either way.
+#if defined(DEIXIS_NO_FORCED_UNROLL)
+#define DEIXIS_UNROLL
+#elif defined(__clang__)
 #define DEIXIS_UNROLL _Pragma("unroll")
 #elif defined(__GNUC__)
 #define DEIXIS_UNROLL _Pragma("GCC unroll 64")
