@@ -46,8 +46,8 @@ void print_usage(std::FILE* out) {
                "                          inferred from the motion when the session has no target columns\n"
                "  --avatar-room FILE      the avatar's room, its objects corresponding to the user's\n"
                "  --infer-targets         infer the targets even where the session has target columns\n"
-               "  --transition-frames N   a target switch glides over N frames (default 15; 0: a step, as the\n"
-               "                          official code feeds it)\n"
+               "  --transition-frames N   a target switch glides over N frames (default 15, or 0 with inferred\n"
+               "                          targets; 0: a step, as the official code feeds it)\n"
                "  --html FILE             also write a self-contained HTML report (the viewer with the session,\n"
                "                          the avatar's motion and its skeleton inside; opens in any browser)\n"
                "  --bvh-axes model|right-handed  the BVH's coordinates: the CSV's (default; left-handed, so\n"
@@ -118,7 +118,7 @@ int run_retarget(int argc, char** argv) {
   std::string weights_path, out_path, session_path, skeleton_path, bvh_path, html_path, user_room_path,
       avatar_room_path;
   bool infer_targets = false;
-  int transition_frames = deixis::AvatarSettings{}.transition_frames;
+  int transition_frames = -1;  // -1: the default (15; 0 with inferred targets, scene/README.md "Proof")
   deixis::ik::BvhOptions bvh_options;
   deixis::IkSolver ik_solver = deixis::IkSolver::ccd;  // the more robust of the two (ik/README.md)
   std::string user_root_text, avatar_root_text = "0,0,0,0";
@@ -236,7 +236,8 @@ int run_retarget(int argc, char** argv) {
   settings.user_hand = hand;
   settings.mode = mode;
   settings.ik_solver = ik_solver;
-  settings.transition_frames = transition_frames;
+  // Inferred targets arrive after the motion starts; a glide would delay them further.
+  settings.transition_frames = transition_frames >= 0 ? transition_frames : inferring ? 0 : settings.transition_frames;
   // Roots: the options, else the rooms' placements, else the first frame's
   // head (the user) and the origin (the avatar).
   const auto placement = [](const deixis::RootFrame& r) {
@@ -260,6 +261,9 @@ int run_retarget(int argc, char** argv) {
   }
   deixis::scene::TargetInference inference;
   if (have_rooms) {
+    // The inference places the people where the avatar settings do (options override the rooms).
+    user_room.placement_world = deixis::root_to_model(settings.user_root, deixis::Convention::model);
+    avatar_room.placement_world = deixis::root_to_model(settings.avatar_root, deixis::Convention::model);
     deixis::scene::InferenceSettings is;
     is.hand = hand;
     is.user_scale = deixis::scale_from_height(user_height);

@@ -1,3 +1,4 @@
+#include "../io/file_io.hpp"
 #include "glove.hpp"
 
 #include <cerrno>
@@ -103,23 +104,21 @@ bool parse_glove_frames(const std::string& text, GloveFile& out, std::string& er
 }
 
 std::string write_glove_frames(const std::string& path, const GloveFile& file) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) return "cannot create '" + tmp + "': " + std::strerror(errno);
-  bool ok = std::fprintf(f, "deixis-glove-frames 1 %s\n", file.right_hand ? "right" : "left") > 0;
+  std::string text = std::string("deixis-glove-frames 1 ") + (file.right_hand ? "right" : "left") + "\n";
+  char buf[128];
   for (const auto& fr : file.frames) {
-    ok = ok && std::fprintf(f, "%.9g", fr.time_s) > 0;
-    for (const auto& q : fr.joint_rotations)
-      ok = ok && std::fprintf(f, " %.17g %.17g %.17g %.17g", q.w(), q.x(), q.y(), q.z()) > 0;
-    ok = ok && std::fprintf(f, " %.17g %.17g %.17g\n", fr.index_tip_hand.x(), fr.index_tip_hand.y(),
-                            fr.index_tip_hand.z()) > 0;
+    std::snprintf(buf, sizeof buf, "%.9g", fr.time_s);
+    text += buf;
+    for (const auto& q : fr.joint_rotations) {
+      std::snprintf(buf, sizeof buf, " %.17g %.17g %.17g %.17g", q.w(), q.x(), q.y(), q.z());
+      text += buf;
+    }
+    std::snprintf(buf, sizeof buf, " %.17g %.17g %.17g\n", fr.index_tip_hand.x(), fr.index_tip_hand.y(),
+                  fr.index_tip_hand.z());
+    text += buf;
   }
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return "cannot write '" + path + "'";
-  }
-  return {};
+  const Status s = write_file_atomically(path, text);
+  return s ? std::string{} : s.message();
 }
 
 Eigen::Vector3d model_index_tip_hand(const HandModelSettings& s) {

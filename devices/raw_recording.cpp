@@ -51,20 +51,13 @@ std::string parse_raw_recording(ByteView f, RawRecordingHeader& h, const std::fu
   return {};
 }
 
-RawRecordingWriter::~RawRecordingWriter() {
-  if (file_) {
-    std::fclose(file_);
-    std::remove(tmp_path_.c_str());
-  }
-}
+RawRecordingWriter::~RawRecordingWriter() = default;  // an unclosed recording's temporary goes with file_
 
 std::string RawRecordingWriter::open(const std::string& path, const RawRecordingHeader& h) {
-  if (file_) return "recording already open";
+  if (file_.is_open()) return "recording already open";
   if (h.serial.size() > 255) return "serial longer than 255 bytes";
   path_ = path;
-  tmp_path_ = path + ".tmp";
-  file_ = std::fopen(tmp_path_.c_str(), "wb");
-  if (!file_) return "cannot create '" + tmp_path_ + "': " + std::strerror(errno);
+  if (const Status s = file_.open(path); !s) return s.message();
   std::uint8_t head[18];
   std::memcpy(head, kMagic, 8);
   const std::uint32_t v = kVersion;
@@ -75,40 +68,28 @@ std::string RawRecordingWriter::open(const std::string& path, const RawRecording
   head[15] = static_cast<std::uint8_t>(h.product_id >> 8);
   head[16] = static_cast<std::uint8_t>(h.serial.size());
   head[17] = 0;
-  failed_ = std::fwrite(head, 1, sizeof(head), file_) != sizeof(head) ||
-            std::fwrite(h.serial.data(), 1, h.serial.size(), file_) != h.serial.size();
-  return failed_ ? "write error on '" + tmp_path_ + "'" : std::string{};
+  file_.write(head, sizeof(head));
+  file_.write(h.serial.data(), h.serial.size());
+  failed_ = false;
+  return {};
 }
 
 bool RawRecordingWriter::write(RecordKind kind, std::uint64_t time_ns, ByteView b) {
-  if (!file_ || failed_ || b.size == 0 || b.size > 64) return false;
+  if (!file_.is_open() || failed_ || b.size == 0 || b.size > 64) return false;
   std::uint8_t head[10];
   for (int i = 0; i < 8; ++i) head[i] = static_cast<std::uint8_t>(time_ns >> (8 * i));
   head[8] = static_cast<std::uint8_t>(kind);
   head[9] = static_cast<std::uint8_t>(b.size);
-  if (std::fwrite(head, 1, sizeof(head), file_) != sizeof(head) || std::fwrite(b.data, 1, b.size, file_) != b.size) {
-    failed_ = true;
-    return false;
-  }
+  file_.write(head, sizeof(head));
+  file_.write(b.data, b.size);
   ++records_;
   return true;
 }
 
 std::string RawRecordingWriter::close() {
-  if (!file_) return "recording not open";
-  const bool flush_failed = std::fflush(file_) != 0;
-  const bool close_failed = std::fclose(file_) != 0;
-  file_ = nullptr;
-  if (failed_ || flush_failed || close_failed) {
-    std::remove(tmp_path_.c_str());
-    return "write error on '" + tmp_path_ + "'";
-  }
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp_path_.c_str());
-    return "cannot rename '" + tmp_path_ + "' to '" + path_ + "': " + why;
-  }
-  return {};
+  if (!file_.is_open()) return "recording not open";
+  const Status s = file_.commit();
+  return s ? std::string{} : s.message();
 }
 
 std::string RecordingHidDevice::load(const std::string& path) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../io/file_io.hpp"
 #include "bytes.hpp"
 #include "hid_device.hpp"
 
@@ -38,8 +39,10 @@ struct RawRecord {
 std::string parse_raw_recording(ByteView file, RawRecordingHeader& header,
                                 const std::function<void(const RawRecord&)>& sink);
 
-/// Writes a recording to `path` + ".tmp" and renames it to `path` on close(),
-/// so a reader never sees a half-written file. Not copyable.
+/// Writes a recording through io/file_io.hpp's AtomicFileWriter (a temporary
+/// created exclusively beside `path`, renamed on close()), so a reader never
+/// sees a half-written file and a failed recording leaves any earlier file
+/// as it was. Not copyable.
 class RawRecordingWriter {
  public:
   RawRecordingWriter() = default;
@@ -56,8 +59,8 @@ class RawRecordingWriter {
   std::uint64_t records() const { return records_; }
 
  private:
-  std::FILE* file_ = nullptr;
-  std::string path_, tmp_path_;
+  AtomicFileWriter file_;
+  std::string path_;
   std::uint64_t records_ = 0;
   bool failed_ = false;
 };

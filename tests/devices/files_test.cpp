@@ -36,11 +36,17 @@ TEST_CASE("Raw recording: written via a temporary name, read back byte for byte"
   REQUIRE(w.write(RecordKind::host_feature, 7, view(c)));
   REQUIRE(w.write(RecordKind::input, 9, view(b)));
   CHECK_FALSE(w.write(RecordKind::input, 10, view(Bytes(65, 0))));
-  CHECK(fs::exists(path + ".tmp"));
+  const auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir))
+      n += e.path().filename().string().rfind("glove.dxrec.", 0) == 0 && e.path().extension() == ".partial";
+    return n;
+  };
+  CHECK(temporaries() == 1);  // io/file_io.hpp's exclusive temporary beside the target
   CHECK_FALSE(fs::exists(path));
   REQUIRE(w.close().empty());
   CHECK(fs::exists(path));
-  CHECK_FALSE(fs::exists(path + ".tmp"));
+  CHECK(temporaries() == 0);
 
   RecordingHidDevice dev;
   REQUIRE(dev.load(path).empty());
