@@ -255,6 +255,40 @@ try {
   await close();
 }
 
+// ---- targets inferred from the demo rooms: a session without target columns
+{
+  const userRoom = path.join(a['source-dir'], 'examples', 'demo-user-room.json');
+  const avatarRoom = path.join(a['source-dir'], 'examples', 'demo-avatar-room.json');
+  const lines = readFileSync(session, 'utf8').trim().split('\n');
+  const keep = lines[0].split(',').map((c, k) => (c.includes('target') ? -1 : k)).filter((k) => k >= 0);
+  const tracking = path.join(out, 'tracking-only.csv');
+  writeFileSync(tracking, lines.map((l) => { const f = l.split(','); return keep.map((k) => f[k]).join(','); }).join('\n') + '\n');
+  const inferredCsv = path.join(out, 'inferred-avatar.csv'), inferredReport = path.join(out, 'inferred-report.html');
+  run(a.deixis, ['retarget', '--user-room', userRoom, '--avatar-room', avatarRoom, '--out', inferredCsv, tracking]);
+  run(a['make-report'], ['--session', tracking, '--output', inferredCsv, '--user-room', userRoom, '--avatar-room', avatarRoom, '-o', inferredReport]);
+  const I = readCsv(inferredCsv);
+  const ids = readFileSync(inferredCsv, 'utf8').trim().split('\n').slice(1).map((l) => l.split(',')[I.header.indexOf('target_avatar_id')]);
+  const rooms = JSON.parse(readFileSync(avatarRoom, 'utf8'));
+  const f = ids.findIndex((id) => id);  // the first frame with an inferred target
+  const { page, log, close } = await openBrowser(a);
+  try {
+    await page.goto(fileUrl(inferredReport));
+    await page.waitForFunction(() => window.deixisViewer && window.deixisViewer.rows > 0, null, { timeout: 30000 });
+    T.ok(await page.isHidden('#error'), 'a session with inferred targets and its rooms: no error', await page.locator('#error').textContent());
+    T.ok(f >= 0, `deixis inferred a target (first at frame ${f}: '${ids[f]}')`);
+    if (f >= 0) {
+      await page.evaluate((i) => window.deixisViewer.setFrame(i), f);
+      const target = rooms.objects.find((o) => o.id === ids[f]).position;
+      const e = rayErrorsAt(v3(I, 'head', f), v3(I, 'tip', f), target, rooms.placement.yaw_deg || 0);
+      const v = Number(await page.locator('#ro-avatar-pe').getAttribute('data-value'));
+      T.near(v, e.pe, 1e-9, `frame ${f}: the avatar's distance to '${ids[f]}' (its room's position) is ${(e.pe * 100).toFixed(2)} cm`);
+    }
+    T.ok(log.errors.length === 0, 'no console error', log.errors.join(' | '));
+  } finally {
+    await close();
+  }
+}
+
 // ---- by URL (a loopback HTTP server started here) and by drag-and-drop
 {
   const files = { '/session.csv': session, '/avatar.csv': outputCsv, '/avatar.bvh': bvhFile, '/viewer.js': a['viewer-js'] };
