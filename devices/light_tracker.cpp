@@ -34,6 +34,7 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
       sink_(sink),
       settings_(settings),
       solver_(LighthouseModelKind::lh2, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
+      solver_lh1_(LighthouseModelKind::lh1, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
       filter_(settings.filter, imu_model_),
       readings_(stations_.size()) {
   // The configuration's channelMap lists, per model index, the raw sensor channel it arrives on.
@@ -63,7 +64,20 @@ std::uint64_t LightTracker::unwrap(std::uint32_t ticks32) {
   return t;
 }
 
+int LightTracker::mapped_sensor(int raw) {
+  const int sensor = raw >= 0 && raw < static_cast<int>(raw_to_model_.size()) ? raw_to_model_[static_cast<std::size_t>(raw)] : -1;
+  if (sensor < 0 || sensor >= sensor_count_) {
+    ++counts_.unmapped_sensor;
+    return -1;
+  }
+  return sensor;
+}
+
 void LightTracker::on_light(const LightPulse& p) {
+  if (p.channel == 255) {
+    if (settings_.experimental_lh1) on_lh1_pulse(p);
+    return;
+  }
   Lh2Angle a;
   if (p.channel >= kLh2Channels || !angles_.on_sweep(p, a)) return;
   const int station = station_of_channel_[p.channel];
@@ -71,11 +85,8 @@ void LightTracker::on_light(const LightPulse& p) {
     ++counts_.unknown_channel;
     return;
   }
-  const int sensor = p.sensor < raw_to_model_.size() ? raw_to_model_[p.sensor] : -1;
-  if (sensor < 0 || sensor >= sensor_count_) {
-    ++counts_.unmapped_sensor;
-    return;
-  }
+  const int sensor = mapped_sensor(p.sensor);
+  if (sensor < 0) return;
   Reading& r = readings_[static_cast<std::size_t>(station)][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(a.plane)];
   r.have = true;
   r.ticks = unwrap(p.start_ticks);
@@ -85,6 +96,44 @@ void LightTracker::on_light(const LightPulse& p) {
   r.other_angle = a.phase - (a.plane == 0 ? 4.0 : 2.0) * kPi / 3.0;
 }
 
+void LightTracker::on_lh1_pulse(const LightPulse& p) {
+  const std::size_t n = lh1_.on_pulse(p, lh1_events_);
+  for (std::size_t i = 0; i < n; ++i) on_lh1_event(lh1_events_[i]);
+}
+
+void LightTracker::on_lh1_event(const Lh1Event& e) {
+  if (e.kind == Lh1Event::Kind::flash) {
+    const std::uint64_t now = unwrap(e.ticks);
+    auto& station = lh1_slot_station_[static_cast<std::size_t>(e.slot)];
+    const BaseStation& ootx = lh1_.ootx_station(e.slot);
+    if (station < 0 && ootx.has_calibration) {
+      // The station of the configuration with this id; its OOTX calibration replaces the file's.
+      for (std::size_t i = 0; i < stations_.size(); ++i)
+        if (stations_[i].id == ootx.id) {
+          station = static_cast<int>(i);
+          solver_lh1_.set_calibration(station, ootx.calibration);
+        }
+    }
+    if (e.cycle_start) solve(now, true);
+    return;
+  }
+  if (e.kind != Lh1Event::Kind::sweep) return;
+  const int station = lh1_slot_station_[static_cast<std::size_t>(e.slot)];
+  if (station < 0) {
+    ++counts_.lh1_unidentified;
+    return;
+  }
+  const int sensor = mapped_sensor(e.sensor);
+  if (sensor < 0) return;
+  Reading& r = readings_[static_cast<std::size_t>(station)][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(e.axis)];
+  r.have = true;
+  r.ticks = unwrap(e.ticks);
+  r.plane = e.axis;
+  r.angle = e.angle;
+  r.ambiguous = false;
+  r.other_angle = e.angle;
+}
+
 void LightTracker::on_sync(const LightSync& s) {
   if (s.channel >= kLh2Channels) return;
   const std::uint64_t now = unwrap(s.ticks);
@@ -92,14 +141,16 @@ void LightTracker::on_sync(const LightSync& s) {
     const int station = station_of_channel_[s.channel];
     if (station >= 0) solver_.set_calibration(station, angles_.ootx_station(s.channel).calibration);
   }
-  if (station_of_channel_[s.channel] >= 0) solve(now);
+  if (station_of_channel_[s.channel] >= 0) solve(now, false);
 }
 
-void LightTracker::solve(std::uint64_t now) {
+void LightTracker::solve(std::uint64_t now, bool lh1) {
   std::size_t n = 0;
   std::uint64_t newest = 0;
   for (std::size_t st = 0; st < readings_.size(); ++st) {
-    const auto window = static_cast<std::uint64_t>(settings_.window_turns * angles_.period_ticks(stations_[st].channel));
+    // Lighthouse 1: a station sweeps each rotor every fourth cycle (two stations take turns).
+    const auto window = static_cast<std::uint64_t>(
+        lh1 ? settings_.window_turns * 4.0 * kLh1CycleTicks : settings_.window_turns * angles_.period_ticks(stations_[st].channel));
     for (int k = 0; k < sensor_count_; ++k)
       for (int plane = 0; plane < 2; ++plane) {
         const Reading& r = readings_[st][static_cast<std::size_t>(k)][static_cast<std::size_t>(plane)];
@@ -115,11 +166,20 @@ void LightTracker::solve(std::uint64_t now) {
   // went by) every solve seeds afresh: two stations alone cannot show that one
   // of them moved, and a wrong first pose must not become the prior.
   const bool from_prior = have_pose_ && confirmed_;
-  if (!from_prior) ++counts_.seeds;
+  if (!from_prior) {
+    // Seeds cost ~0.5 ms: while lost, at most one per seed_interval_s of device time.
+    if (have_seed_time_ && now - last_seed_ticks_ < static_cast<std::uint64_t>(settings_.seed_interval_s * kTicksPerSecond) &&
+        now >= last_seed_ticks_)
+      return;
+    have_seed_time_ = true;
+    last_seed_ticks_ = now;
+    ++counts_.seeds;
+  }
   LightSolution sol;
   // A station found inconsistent stays out; every 200 solves it is given another chance.
   if (excluded_ != 0 && ++solves_since_exclusion_ >= 200) excluded_ = 0;
-  if (!solver_.solve(batch_.data(), n, from_prior ? &last_.model_world : nullptr, sol, excluded_)) {
+  LightPoseSolver& solver = lh1 ? solver_lh1_ : solver_;
+  if (!solver.solve(batch_.data(), n, from_prior ? &last_.model_world : nullptr, sol, excluded_)) {
     ++counts_.solve_failures;
     // A failed solve from the last pose: seed afresh next time.
     have_pose_ = confirmed_ = false;

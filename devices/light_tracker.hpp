@@ -1,7 +1,9 @@
 // One Lighthouse device's light turned into poses: decoded sync and sweep
-// events (vive_driver.hpp) become angles (lh2_angles.hpp), each base station's
-// newest angles per sensor are kept, and at every sync a pose is solved
-// (light_solver.hpp) from the angles of the last rotor turn of every station.
+// events (vive_driver.hpp) become angles (lh2_angles.hpp; Lighthouse 1:
+// lh1_angles.hpp), each base station's newest angles per sensor are kept,
+// and at every sync (Lighthouse 1: every cycle) a pose is solved
+// (light_solver.hpp) from the angles of the last rotor turn of every station
+// (Lighthouse 1: the last four cycles, both rotors of both stations).
 // Optional IMU fusion (pose_filter.hpp) runs at IMU rate on top.
 //
 // Frames: poses are of the device's model frame (the configuration's sensor
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "base_station.hpp"
+#include "lh1_angles.hpp"
 #include "lh2_angles.hpp"
 #include "light_solver.hpp"
 #include "pose_filter.hpp"
@@ -61,6 +64,12 @@ struct LightTrackerSettings {
   /// A first pose seen by only two stations is held back (and re-seeded each
   /// solve) until a third station agrees or this long has passed.
   double confirm_s = 0.5;
+  /// Without a confirmed pose, a seed is tried at most once per this long (device time).
+  double seed_interval_s = 0.02;
+  /// Lighthouse 1 solving is experimental and off: on vive_cal's headset its
+  /// fits leave 1.4 mrad rms (Lighthouse 2: 0.1 to 0.5 mrad) and it is not
+  /// validated against any reference (devices/README.md, "Not done here").
+  bool experimental_lh1 = false;
   /// Fuse with the IMU (when the device sends one).
   bool fuse_imu = true;
   PoseFilterSettings filter;
@@ -70,6 +79,7 @@ struct LightTrackerCounts {
   std::uint64_t solves = 0, solve_failures = 0, seeds = 0;
   std::uint64_t unknown_channel = 0;  ///< sweeps from a channel no configured station uses
   std::uint64_t unmapped_sensor = 0;  ///< sweeps whose sensor is not in the channel map
+  std::uint64_t lh1_unidentified = 0; ///< Lighthouse 1 sweeps of a station whose OOTX id is not known yet
   std::uint64_t fused = 0;
   std::uint64_t stations_left_out = 0;
   std::uint64_t jumps_rejected = 0;     ///< light poses dropped as impossible jumps  ///< solves that found a station inconsistent and left it out
@@ -96,6 +106,9 @@ class LightTracker final : public ViveEventSink {
 
   const LightTrackerCounts& counts() const { return counts_; }
   const Lh2AngleDecoder& angles() const { return angles_; }
+  const Lh1AngleDecoder& lh1_angles() const { return lh1_; }
+  /// Lighthouse 1: the configuration station a cycle slot was identified as (by its OOTX id), -1 if not yet.
+  int lh1_station_of_slot(int slot) const { return lh1_slot_station_[static_cast<std::size_t>(slot & 1)]; }
   const std::vector<BaseStation>& stations() const { return stations_; }
   /// Head frame in the model frame, from the configuration.
   const Pose& head_model() const { return head_model_; }
@@ -111,7 +124,10 @@ class LightTracker final : public ViveEventSink {
     int plane = 0;
   };
   std::uint64_t unwrap(std::uint32_t ticks32);
-  void solve(std::uint64_t now_ticks);
+  void solve(std::uint64_t now_ticks, bool lh1);
+  void on_lh1_pulse(const LightPulse& p);
+  void on_lh1_event(const Lh1Event& e);
+  int mapped_sensor(int raw);
 
   std::vector<BaseStation> stations_;
   std::array<int, kLh2Channels> station_of_channel_{};
@@ -122,6 +138,10 @@ class LightTracker final : public ViveEventSink {
   LightTrackerSettings settings_;
   LightPoseSolver solver_;
   Lh2AngleDecoder angles_;
+  LightPoseSolver solver_lh1_;
+  Lh1AngleDecoder lh1_;
+  Lh1AngleDecoder::Events lh1_events_{};
+  std::array<int, 2> lh1_slot_station_{{-1, -1}};
   PoseFilter filter_;
   // readings_[station][sensor][plane]
   std::vector<std::array<std::array<Reading, 2>, kMaxSensors>> readings_;
@@ -136,6 +156,8 @@ class LightTracker final : public ViveEventSink {
   int consecutive_jumps_ = 0;
   bool confirmed_ = false;
   std::uint64_t first_seed_ticks_ = 0;
+  bool have_seed_time_ = false;
+  std::uint64_t last_seed_ticks_ = 0;
   double imu_time_s_ = 0.0;
   LightSolution last_{};
   std::uint64_t last_light_ticks_ = 0;

@@ -18,7 +18,11 @@ Eigen::Vector3d rotation_log(const Eigen::Quaterniond& q_in) {
   if (s < 1e-12) return 2.0 * q.vec();
   return 2.0 * std::atan2(s, q.w()) * q.vec() / s;
 }
-bool finite(const ImuSample& s) { return s.accel_imu.allFinite() && s.gyro_imu.allFinite() && std::isfinite(s.time_s); }
+// Finite and within what the IMU can measure (2000 deg/s = 35 rad/s, 16 g): anything else is not a sample.
+bool plausible(const ImuSample& s) {
+  return s.accel_imu.allFinite() && s.gyro_imu.allFinite() && std::isfinite(s.time_s) && s.gyro_imu.norm() < 40.0 &&
+         s.accel_imu.norm() < 200.0;
+}
 }  // namespace
 
 PoseFilter::PoseFilter(const PoseFilterSettings& settings, const Pose& imu_model)
@@ -57,7 +61,7 @@ void PoseFilter::correct(const Pose& model_world, double time_s) {
 }
 
 bool PoseFilter::predict(const ImuSample& s, Pose& out) {
-  if (!finite(s)) return false;
+  if (!plausible(s)) return false;
   if (!have_time_) {
     have_time_ = true;
     last_imu_s_ = now_s_ = s.time_s;
@@ -73,6 +77,10 @@ bool PoseFilter::predict(const ImuSample& s, Pose& out) {
     const Eigen::Vector3d a = f_world - settings_.gravity_mps2 * settings_.up_world - accel_bias_;
     p_ += v_ * dt + 0.5 * a * dt * dt;
     v_ += a * dt;
+  }
+  if (!p_.allFinite() || !v_.allFinite() || !q_.coeffs().allFinite() || v_.norm() > 100.0) {
+    have_light_ = false;  // diverged (a clock jump, corrupt samples): wait for light
+    return false;
   }
   if (now_s_ - light_s_ > settings_.max_coast_s) return false;
   out.rotation = q_;

@@ -62,8 +62,11 @@ void track_device(Replay& replay, const std::vector<BaseStation>& stations, cons
   }
   d.counts = tracker.counts();
   d.angle_counts = tracker.angles().counts();
+  d.lh1_counts = tracker.lh1_angles().counts();
   for (int c = 0; c < kLh2Channels; ++c)
     if (tracker.angles().ootx_station(c).has_calibration) d.ootx_stations.push_back(tracker.angles().ootx_station(c));
+  for (int slot = 0; slot < 2; ++slot)
+    if (tracker.lh1_angles().ootx_station(slot).has_calibration) d.ootx_stations.push_back(tracker.lh1_angles().ootx_station(slot));
   d.head_model = tracker.head_model();
   d.imu_model = tracker.imu_model();
   out.devices.push_back(std::move(d));

@@ -23,6 +23,7 @@ struct DevicePoses {
   std::vector<ImuSample> imu;      ///< kept for checks (gravity, motion)
   LightTrackerCounts counts;
   Lh2AngleCounts angle_counts;
+  Lh1Counts lh1_counts;
   std::vector<BaseStation> ootx_stations;  ///< stations whose calibration arrived by OOTX (channel, id, terms)
   bool lighthouse2 = false;                ///< the device sent Lighthouse 2 sweeps
   Pose head_model, imu_model;

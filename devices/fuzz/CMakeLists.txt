@@ -1,6 +1,6 @@
 # libFuzzer targets, one per parser (clang only, DEIXIS_FUZZ=ON). The parser
 # sources are rebuilt with coverage instrumentation for them.
-set(DEIXIS_FUZZ_TARGETS vive_config vive_imu watchman buttons light pcap glove_files libsurvive_log CACHE INTERNAL "")
+set(DEIXIS_FUZZ_TARGETS vive_config vive_imu watchman buttons light pcap glove_files libsurvive_log light_tracker base_stations CACHE INTERNAL "")
 set(DEIXIS_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 list(TRANSFORM DEIXIS_DEVICES_PARSER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/devices/ OUTPUT_VARIABLE fuzz_sources)
 add_library(deixis_devices_fuzzing STATIC ${fuzz_sources})

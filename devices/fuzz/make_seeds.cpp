@@ -11,7 +11,9 @@
 #include <zlib.h>
 
 #include "devices/gzip_file.hpp"
+#include "devices/fuzz/light_events.hpp"
 #include "devices/usbmon_capture.hpp"
+#include "tests/devices/lighthouse_synth.hpp"
 
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::uint8_t>;
@@ -30,6 +32,8 @@ void put(const fs::path& dir, const std::string& name, const Bytes& b) {
   std::fwrite(b.data(), 1, b.size(), f);
   std::fclose(f);
 }
+
+Bytes text_bytes(const std::string& t) { return Bytes(t.begin(), t.end()); }
 
 // Fuzzer framing: [n][n bytes] per report.
 Bytes frame(const std::vector<Bytes>& reports) {
@@ -124,6 +128,32 @@ void synthetic(const fs::path& out) {
   le32(l28, (5u << 27) | (100200u << 3) | 0x2u);
   l28.resize(64, 0xff);
   put(out / "light", "lh1_lh2", Bytes{0, 0, 0, 0} + frame({l25, l28}));
+
+  // Light tracker: a synthetic two-station second of a still object, with IMU samples.
+  {
+    using namespace deixis::devices;
+    const auto stations = synth::stations();
+    const ViveConfig config = synth::tracker_config();
+    LightPoseSolver model(LighthouseModelKind::lh2, stations, config.sensor_positions, config.sensor_normals);
+    Pose object;
+    object.position = Eigen::Vector3d(0.1, 0.0, 1.0);
+    std::vector<std::uint8_t> ev;
+    for (int k = 0; k < 12; ++k)
+      for (std::size_t si = 0; si < stations.size(); ++si) {
+        const double period = 48e6 / lh2_channel_rate_hz(stations[si].channel);
+        const auto ticks = static_cast<std::uint32_t>(1000000 + si * 300000 + k * period);
+        const synth::Turn t = synth::turn(model, static_cast<int>(si), stations[si], config, object, ticks);
+        fuzz::put_sync(ev, t.sync);
+        for (const LightPulse& p : t.pulses) fuzz::put_sweep(ev, p);
+        for (int i = 0; i < 4; ++i) fuzz::put_imu(ev, 48000, Eigen::Vector3d(0, 0, 1000), Eigen::Vector3d::Zero());
+      }
+    put(out / "light_tracker", "two_stations_still", Bytes(ev.begin(), ev.end()));
+  }
+  put(out / "base_stations", "one_station",
+      text_bytes("\"v\":\"0\"\n\"lighthouse0\":{\n\"index\":\"0\",\n\"id\":\"-5\",\n\"mode\":\"3\",\n"
+                            "\"pose\":[\"1\",\"2\",\"3\",\"1\",\"0\",\"0\",\"0\"],\n"
+                            "\"fcalphase\":[\"0\",\"-0.006\"],\n\"fcalogeemag\":[\"0.2\",\"0.1\"],\n"
+                            "\"OOTXSet\":\"1\",\n\"PositionSet\":\"1\"\n}\n"));
 
   // A pcap with one interrupt completion carrying an IMU report.
   Bytes pcap;
