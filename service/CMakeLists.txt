@@ -19,3 +19,19 @@ target_link_libraries(deixis_service PUBLIC deixis_link deixis::engine deixis::w
 add_executable(deixisd deixisd.cpp)
 target_link_libraries(deixisd PRIVATE deixis_service deixis_warnings)
 install(TARGETS deixisd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(DEIXIS_FUZZ)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_subdirectory(fuzz)
+  else()
+    message(WARNING "DEIXIS_FUZZ needs clang (libFuzzer); service fuzz targets not built")
+  endif()
+endif()
+
+# bench/bench_service.cpp: the daemon's per-frame pieces (bench/README.md, "## Service").
+if(DEIXIS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_service ${PROJECT_SOURCE_DIR}/bench/bench_service.cpp)
+  target_link_libraries(bench_service PRIVATE benchmark::benchmark deixis_service deixis_warnings)
+  target_compile_definitions(bench_service PRIVATE DEIXIS_DEMO_SESSION="${PROJECT_SOURCE_DIR}/examples/demo-session.csv")
+endif()
