@@ -89,3 +89,64 @@ TEST_CASE("deixis devices replay --json prints the documented keys") {
   CHECK(text.status == 0);
   CHECK_THAT(text.out, Catch::Contains("device 28de:2300") && Catch::Contains("accel median"));
 }
+
+TEST_CASE("deixis devices replay --poses / --session and track: usage and errors") {
+  for (const char* args : {"devices replay --poses", "devices replay --session s.csv x.pcap",
+                           "devices replay --session s.csv --head A --wrist B --user-target 1,2 --avatar-target 0,0,0 x",
+                           "devices replay --json --poses p.csv x", "devices replay --stations f.json x",
+                           "devices track", "devices track --stations f.json", "devices track --poses p.csv --seconds -1"}) {
+    INFO(args);
+    const Run r = run(args);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains("deixis devices:"));
+  }
+  const Run missing = run("devices track --stations /nonexistent/deixis.json --poses p.csv");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.out, Catch::Contains("/nonexistent/deixis.json"));
+}
+
+TEST_CASE("deixis devices replay --poses writes the pose stream; --session feeds deixis retarget") {
+  const fs::path capture = fs::path(DEIXIS_SHARED_DIR) / "fixtures" / "vive" / "tracker-cal-attempt.pcap.gz";
+  if (!fs::exists(capture)) {
+    WARN("no capture at " << capture << "; replay part not run");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / "deixis_cli_poses";
+  fs::create_directories(dir);
+  const fs::path poses = dir / "poses.csv", session = dir / "session.csv", avatar = dir / "avatar.csv";
+  const Run r = run("devices replay --poses " + poses.string() + " " + capture.string());
+  REQUIRE(r.status == 0);
+  std::FILE* f = std::fopen(poses.c_str(), "r");
+  REQUIRE(f);
+  char line[512];
+  REQUIRE(std::fgets(line, sizeof line, f));
+  CHECK(std::string(line) ==
+        "serial,kind,device_ticks,device_time_s,host_time_s,px,py,pz,qx,qy,qz,qw,stations,residual_rad,used,rejected,"
+        "light_age_s\n");
+  int light = 0, fused = 0;
+  while (std::fgets(line, sizeof line, f)) {
+    const std::string l(line);
+    light += l.find(",light,") != std::string::npos;
+    fused += l.find(",fused,") != std::string::npos;
+  }
+  std::fclose(f);
+  CHECK(light > 10000);
+  CHECK(fused > 10000);
+  // A missing stations file names itself.
+  const Run bad = run("devices replay --poses " + poses.string() + " --stations /nonexistent/s.json " + capture.string());
+  CHECK(bad.status == 2);
+  CHECK_THAT(bad.out, Catch::Contains("/nonexistent/s.json"));
+  // The one tracker as both head and wrist: a session retarget reads.
+  const Run s = run("devices replay --session " + session.string() +
+                    " --head LHR-BAB3D7B1 --wrist LHR-BAB3D7B1 --user-target 0,1,2 --avatar-target 1,1,2 " +
+                    capture.string());
+  REQUIRE(s.status == 0);
+  const Run a = run("retarget --out " + avatar.string() + " " + session.string());
+  CHECK(a.status == 0);
+  CHECK(fs::exists(avatar));
+  const Run unknown = run("devices replay --session " + session.string() +
+                          " --head NOPE --wrist LHR-BAB3D7B1 --user-target 0,1,2 --avatar-target 1,1,2 " + capture.string());
+  CHECK(unknown.status == 2);
+  CHECK_THAT(unknown.out, Catch::Contains("NOPE"));
+  fs::remove_all(dir);
+}
