@@ -92,9 +92,18 @@ void append_number(std::string& s, double v) {
 
 // The HTML report: the viewer with the session, the output and the BVH inlined.
 deixis::Status write_report(const std::string& html_path, const std::string& session_path, const std::string& output_csv,
-                            const std::string& bvh_path) {
+                            const std::string& bvh_path, const std::string& user_room_path,
+                            const std::string& avatar_room_path, double user_yaw_deg, double avatar_yaw_deg) {
 #ifdef DEIXIS_HAVE_VIEWER
   deixis::ReportInputs in;
+  in.user_root_yaw_deg = user_yaw_deg;
+  in.avatar_root_yaw_deg = avatar_yaw_deg;
+  if (!user_room_path.empty()) {
+    if (deixis::Status s = deixis::read_file(user_room_path, in.user_room_json); !s) return s;
+    if (deixis::Status s = deixis::read_file(avatar_room_path, in.avatar_room_json); !s) return s;
+    in.user_room_name = user_room_path.substr(user_room_path.find_last_of('/') + 1);
+    in.avatar_room_name = avatar_room_path.substr(avatar_room_path.find_last_of('/') + 1);
+  }
   if (deixis::Status s = deixis::read_file(session_path, in.session_csv); !s) return s;
   in.session_name = session_path.substr(session_path.find_last_of('/') + 1);
   in.output_csv = output_csv;
@@ -108,6 +117,10 @@ deixis::Status write_report(const std::string& html_path, const std::string& ses
   (void)session_path;
   (void)output_csv;
   (void)bvh_path;
+  (void)user_room_path;
+  (void)avatar_room_path;
+  (void)user_yaw_deg;
+  (void)avatar_yaw_deg;
   return deixis::Status::error(html_path + ": this build of deixis has no viewer (viewer/ was not built)");
 #endif
 }
@@ -368,7 +381,13 @@ int run_retarget(int argc, char** argv) {
     return fail(saved.message());
   }
   if (!html_path.empty()) {
-    const deixis::Status report = write_report(html_path, session_path, out, bvh_path);
+    // The roots as the avatar used them: the user's calibrated from the first head sample unless given.
+    const double user_yaw = settings.calibrate_user_root
+                                ? deixis::calibrate_root(frames.front().user.head_position,
+                                                         frames.front().user.head_rotation).yaw / deixis::kRadiansPerDegree
+                                : settings.user_root.yaw_deg;
+    const deixis::Status report = write_report(html_path, session_path, out, bvh_path, user_room_path, avatar_room_path,
+                                               user_yaw, settings.avatar_root.yaw_deg);
     if (!report) return fail(report.message());
   }
   std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s%s%s (weights: %s)\n", static_cast<std::size_t>(written),

@@ -31,7 +31,9 @@ fi
 echo "== release build (gcc)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=ON -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_WERROR="$werror" > /dev/null
 cmake --build build -j"$jobs"
-ctest --test-dir build -j"$jobs" --output-on-failure
+# Label "performance": frame-rate checks that only mean something on a quiet
+# machine (viewer/README.md); run them with ctest -L performance.
+ctest --test-dir build -j"$jobs" --output-on-failure -LE performance
 
 echo "== sanitizer build (clang, address + undefined, fuzzers)"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
@@ -39,7 +41,7 @@ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS
 cmake --build build-sanitize -j"$jobs"
 # The Python training tests do not run C++ code; they ran in the first pass.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -E '^(training_|weights_export_test)'
+  ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -LE performance -E '^(training_|weights_export_test)'
 
 echo "== aarch64 build under QEMU (tests/run_aarch64.sh)"
 bash tests/run_aarch64.sh
