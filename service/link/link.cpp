@@ -291,7 +291,10 @@ void Link::run_enet(LinkHandler& handler, std::uint64_t now_ms) noexcept {
         if (p.enet && p.enet != ev.peer) enet_peer_reset(p.enet);  // a stale session of a restarted peer
         p.enet = ev.peer;
         enet_peer_timeout(p.enet, 0, config_.peer_timeout_ms, config_.peer_timeout_ms);
-        enet_peer_ping_interval(p.enet, 250);
+        // ENet times a peer out when its list of unacknowledged reliable
+        // commands has not emptied for the timeout; pings every 250 ms under
+        // loss and jitter keep that list from emptying (false timeouts): 1 s.
+        enet_peer_ping_interval(p.enet, 1000);
         // The throttle would drop unreliable motion under RTT variance; the receiver copes with loss itself.
         enet_peer_throttle_configure(p.enet, 5000, ENET_PEER_PACKET_THROTTLE_SCALE, 0);
         p.is_connected = true;

@@ -244,7 +244,9 @@ TEST_CASE("soak at 30 fps with faults: resident memory flat, no frame lost that 
   TwoSites t;
   t.open("soak", R"({"type":"replay","path":")" + demo_session() + R"(","speed":1,"loop":true})",
          R"({"rate_hz":60,"delay_ms":100,"hold_ms":250,"fade_ms":500})");
-  t.client.frames.reserve(std::size_t(seconds * 70) + 1000);
+  // The client's window is touched once up front, so that its pages do not count as growth.
+  t.client.frames.resize(4200);
+  t.client.frames.clear();
   t.proxy.faults = true;
   t.proxy.held.reserve(4096);
   const double start = monotonic_s();
