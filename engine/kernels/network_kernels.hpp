@@ -124,7 +124,7 @@ inline void angle_products(const PackedNetwork& net, const float* angles, float*
 
 inline void activations(const float* x, int n, float* exp_x, float* logistic_x, float* tanh_x,
                         float* elu_x) noexcept {
-  DEIXIS_UNROLL for (int k = 0; k + 16 <= n; k += 16) {
+  for (int k = 0; k + 16 <= n; k += 16) {
     const Vec<16> v = Vec<16>::load(x + k);
     exp(v).store(exp_x + k);
     logistic(v).store(logistic_x + k);
