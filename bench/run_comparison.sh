@@ -66,7 +66,7 @@ build_one() {  # dir, extra CXX flags
     cmake -S "$repo" -B "$dir" -DDEIXIS_WERROR=ON -DDEIXIS_BUILD_DEVICES=OFF -DCMAKE_BUILD_TYPE=Release \
       ${flags:+-DCMAKE_CXX_FLAGS="$flags"} >"$tmp/cmake-$(basename "$dir").log" \
       || { cat "$tmp/cmake-$(basename "$dir").log" >&2; exit 1; }
-    cmake --build "$dir" -j2 --target bench_engine >&2
+    cmake --build "$dir" -j2 --target bench_engine engine_calls >&2
     if [[ $use_ort == 1 ]] && cmake --build "$dir" --target help | grep -q ort_window_forward; then
       cmake --build "$dir" -j2 --target ort_window_forward >&2
     fi
@@ -105,6 +105,8 @@ run_cpp() {  # dir, output json
 echo "== $(date -u +%FT%TZ)  $(lscpu | sed -n 's/^Model name: *//p')  load: $(load)" >&2
 loads="C++ $(load)"
 run_cpp "$build" "$tmp/cpp.json"
+loads="$loads; C++ per call $(load)"
+"${pin[@]}" "$build/bench/engine_calls" >"$tmp/calls.json"
 echo '{}' >"$tmp/ort.json"
 ort_bin="$build/bench/ort/ort_window_forward"
 if [[ -n ${DEIXIS_BENCH_WEIGHTS:-} && $use_ort == 1 && -x $ort_bin ]]; then
@@ -126,9 +128,9 @@ fi
 
 loads="$loads; end $(load)"
 "$py" - "$tmp/cpp.json" "$tmp/torch.json" "$tmp/cpp-native.json" "$weights" "${pin[*]:-none}" "$tmp/ort.json" \
-  "$loads" <<'EOF'
+  "$loads" "$tmp/calls.json" <<'EOF'
 import json, statistics, sys
-cpp_path, torch_path, native_path, weights, pin, ort_path, loads = sys.argv[1:8]
+cpp_path, torch_path, native_path, weights, pin, ort_path, loads, calls_path = sys.argv[1:9]
 
 def per_rep(path):
     """run_name -> (real-time means, cpu-time means) of each repetition, microseconds."""
@@ -178,6 +180,15 @@ for isa in ("sse2", "avx2", "avx512"):
 for name in ("BM_RetargeterBatch/1", "BM_RetargeterBatch/8", "BM_RetargeterBatch/64",
              "BM_RetargeterBatch/64/real_time/threads:2"):
     items_row(f"C++ {name} (both cores)" if "threads" in name else f"C++ {name}", name, cpp)
+calls = json.load(open(calls_path))
+per_call = {}
+for key, label in (("window_forward", "C++ window forward, per call"), ("retargeter_frame", "C++ Retargeter frame, per call"),
+                   ("retargeter_frame_moving", "C++ frame, moving targets, per call"),
+                   ("batch64_per_avatar_frame", "C++ RetargeterBatch of 64, per avatar-frame")):
+    c = calls.get(key)
+    if c:
+        per_call[key] = (c["median_us"], c["min_us"], c["cpu_median_us"])
+        rows.append((label,) + per_call[key] + (f"engine_calls, {calls.get('isa')} kernels",))
 ort = json.load(open(ort_path))
 ox = None
 if "median_us" in ort:
@@ -203,10 +214,26 @@ nmoving = cpp_row("[-march=native build] C++ frame, moving targets", "BM_Retarge
 cpp_row("[-march=native build] C++ features", "BM_Features", native)
 rows.append(("Paper's budget per frame", 3700.0, None, None, ""))
 ratios = []
+# Like with like: per-call medians on every side (engine_calls, ort_window_forward, pytorch_baseline).
+if ox and per_call:
+    for label, key, note in (("ORT / C++ window forward (per call)", "window_forward", "target >= 5x"),
+                             ("ORT / C++ Retargeter frame (per call)", "retargeter_frame", "target >= 15x"),
+                             ("ORT / C++ frame, moving targets (per call)", "retargeter_frame_moving", "")):
+        c = per_call[key]
+        ratios.append((label, ox[0] / c[0], ox[1] / c[1], ox[2] / c[2], note))
+if pt and per_call:
+    for label, key, note in (("PyTorch / C++ Retargeter frame (per call)", "retargeter_frame", "target >= 200x"),
+                             ("PyTorch / C++ frame, moving targets (per call)", "retargeter_frame_moving", "")):
+        c = per_call[key]
+        ratios.append((label, pt[0] / c[0], pt[1] / c[1], pt[2] / c[2], note))
+if "batch64_per_avatar_frame" in per_call:
+    c = per_call["batch64_per_avatar_frame"]
+    rows.append(("RetargeterBatch of 64: thousand avatar-frames/s", 1e3 / c[0], 1e3 / c[1], 1e3 / c[2],
+                 "one core, from the per-call median; target >= 300"))
 if ox:
-    for label, c, note in (("ORT / C++ window forward", fwd, "target >= 5x"),
-                           ("ORT / C++ Retargeter frame", frame, "target >= 15x"),
-                           ("ORT / C++ frame, moving targets", moving, "target >= 15x")):
+    for label, c, note in (("ORT / C++ window forward (Google Benchmark means)", fwd, ""),
+                           ("ORT / C++ Retargeter frame (Google Benchmark means)", frame, ""),
+                           ("ORT / C++ frame, moving targets (Google Benchmark means)", moving, "")):
         if c:
             ratios.append((label, ox[0] / c[0], ox[1] / c[1], ox[2] / c[2], note))
 if pt:
