@@ -8,11 +8,9 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <set>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -39,10 +37,11 @@ const std::string kData = std::string(DEIXIS_SOURCE_DIR) + "/tests/ik/data/";
 const std::string kRigs = std::string(DEIXIS_SOURCE_DIR) + "/ik/rigs/";
 
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string text;
+  const deixis::Status st = deixis::read_file(path, text);
+  INFO(st.message());
+  REQUIRE(st);
+  return text;
 }
 
 std::unique_ptr<Rig> load_rig_or_fail(const std::string& path) {
