@@ -1,6 +1,6 @@
 // deixisd's per-frame work, piece by piece (bench/README.md, "## Service"):
 // sealing and opening one motion datagram, encoding and decoding the motion
-// packet, one sender frame (retargeting + IK into one remote room), and one
+// packet, one sender frame (the Avatar pipeline into one remote room), and one
 // playback sample at the receiver.
 #include <benchmark/benchmark.h>
 
@@ -75,8 +75,9 @@ void BM_SenderFrame(benchmark::State& state) {
   AvatarFrame out;
   std::size_t k = 0;
   for (auto _ : state) {
-    const cli::SessionFrame& f = frames[k++ % frames.size()];
-    benchmark::DoNotOptimize(driver.step(f.user, f.user_target_world, f.avatar_target_world, out));
+    const cli::SessionFrame& f = frames[k % frames.size()];
+    const double t = double(k++) / 30.0;  // the session again and again, time going on
+    benchmark::DoNotOptimize(driver.step(t, f.user, f.user_target_world, f.avatar_target_world, out));
   }
 }
 BENCHMARK(BM_SenderFrame);

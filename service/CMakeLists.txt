@@ -14,7 +14,7 @@ target_link_libraries(deixis_link PUBLIC Eigen3::Eigen deixis::io deixis::scene 
 # The daemon's parts as a library (tests and fuzzers link it), and deixisd.
 add_library(deixis_service STATIC daemon/config.cpp daemon/pose_packet.cpp daemon/render_packet.cpp
             daemon/websocket.cpp daemon/daemon.cpp)
-target_link_libraries(deixis_service PUBLIC deixis_link deixis::engine deixis::weights deixis::ik deixis::scene
+target_link_libraries(deixis_service PUBLIC deixis_link deixis::pipeline deixis::engine deixis::weights deixis::ik deixis::scene
                       nlohmann_json::nlohmann_json PRIVATE deixis_warnings PkgConfig::SODIUM)
 add_executable(deixisd deixisd.cpp)
 target_link_libraries(deixisd PRIVATE deixis_service deixis_warnings)

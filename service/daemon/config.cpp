@@ -129,7 +129,7 @@ Status parse(const json& doc, const std::string& path, DaemonConfig& c) {
   Node link(top.at("link"), "link");
   s = link.only({"listen", "peers", "peer_timeout_ms", "reconnect_ms"});
   if (s) s = link.address("listen", c.link.listen, true);
-  if (s) s = link.number("peer_timeout_ms", v = 2000, false, 200, 60000);
+  if (s) s = link.number("peer_timeout_ms", v = 5000, false, 200, 60000);
   c.link.peer_timeout_ms = std::uint32_t(v);
   if (s) s = link.number("reconnect_ms", v = 250, false, 10, 60000);
   c.link.reconnect_ms = std::uint32_t(v);

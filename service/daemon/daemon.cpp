@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../../cli/session_csv.hpp"
+#include "../../ik/default_skeleton.hpp"
 #include "../../ik/pose.hpp"
 #include "../../scene/room_json.hpp"
 #include "../../weights/default_model.hpp"
@@ -502,10 +503,7 @@ void Daemon::process_sample(const TrackingSample_world& user, double source_time
       avatar_targets(int(i), user, ut, at);
     }
     AvatarFrame f;
-    if (!p.driver.step(user, ut, at, f)) {
-      ++metrics_.samples_failed;
-      continue;
-    }
+    if (!p.driver.step(source_time_s, user, ut, at, f)) continue;  // refused, or no network frame due yet
     f.user_site = config_.site;
     f.frame = frame;
     f.sample_time_s = now;

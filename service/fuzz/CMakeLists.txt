@@ -6,7 +6,7 @@ list(TRANSFORM sources PREPEND ${PROJECT_SOURCE_DIR}/service/)
 add_library(deixis_service_fuzzing STATIC ${sources})
 target_include_directories(deixis_service_fuzzing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(deixis_service_fuzzing PRIVATE ${DEIXIS_SERVICE_FUZZ_FLAGS})
-target_link_libraries(deixis_service_fuzzing PUBLIC Eigen3::Eigen deixis::io deixis::scene deixis::engine deixis::weights
+target_link_libraries(deixis_service_fuzzing PUBLIC Eigen3::Eigen deixis::io deixis::scene deixis::pipeline deixis::engine deixis::weights
                       deixis::ik nlohmann_json::nlohmann_json PkgConfig::ENET PkgConfig::SODIUM PRIVATE deixis_warnings)
 add_executable(deixis_service_fuzz_seeds make_seeds.cpp)
 target_link_libraries(deixis_service_fuzz_seeds PRIVATE deixis_service deixis_warnings)

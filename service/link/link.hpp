@@ -39,7 +39,7 @@ struct LinkConfig {
   sockaddr_in listen{};
   std::vector<LinkPeerConfig> peers;
   std::array<std::uint8_t, 32> psk{};
-  std::uint32_t peer_timeout_ms = 2000;  ///< ENet declares a silent peer gone after this
+  std::uint32_t peer_timeout_ms = 5000;  ///< ENet declares a silent peer gone after this
   std::uint32_t reconnect_ms = 250;      ///< initiator's retry period while a peer is gone
 };
 
