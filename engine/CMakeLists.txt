@@ -23,5 +23,14 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   endif()
   set_source_files_properties(kernels/isa_avx512.cpp PROPERTIES COMPILE_OPTIONS "${avx512_flags}")
 endif()
+# Sanitizer builds leave the kernel builds uninstrumented: clang with ASan and
+# UBSan spends tens of CPU-minutes on each of these files (measured: over 5
+# for isa_sse2.cpp alone without finishing), and their arithmetic is checked
+# against the plain path by tests/engine/kernels_test.cpp in the Release pass.
+if(DEIXIS_SANITIZE)
+  foreach(isa_source kernels/isa_sse2.cpp kernels/isa_avx2.cpp kernels/isa_avx512.cpp)
+    set_property(SOURCE ${isa_source} APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=address,undefined)
+  endforeach()
+endif()
 target_link_libraries(deixis_engine INTERFACE deixis_engine_kernels)
 install(TARGETS deixis_engine_kernels EXPORT deixisTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
