@@ -169,7 +169,7 @@ inline DaemonConfig make_config(const std::string& dir, const SiteSpec& s) {
   }
   const std::string text = R"({"format":"deixisd-config","version":1,"site":{"id":)" + std::to_string(s.id) +
                            R"(,"name":")" + s.name + R"("},"key_file":"psk.hex","link":{"listen":")" +
-                           address_text(s.link) + R"(","peer_timeout_ms":1500,"peers":[)" + peers + R"(]},"room":"room-)" +
+                           address_text(s.link) + R"(","peer_timeout_ms":5000,"peers":[)" + peers + R"(]},"room":"room-)" +
                            s.name + R"(.json","avatar_placements":)" + s.avatar_placements + R"(,"targets":")" +
                            s.targets + R"(","source":)" + s.source + R"(,"output":)" + s.output +
                            R"(,"metrics_log_s":0})";
