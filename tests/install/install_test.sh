@@ -39,8 +39,7 @@ cmake --build "$work/full" > /dev/null
 LD_LIBRARY_PATH="$prefix/$libdir" "$work/full/consumer_c"
 [ -x "$work/full/consumer_devices" ] && "$work/full/consumer_devices"
 
-# Plain C with pkg-config, as a Makefile would.
-PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" cc -std=c99 -Wall -Wextra -Werror -pedantic \
-  "$source_dir/tests/install/consumer/c_client.c" -o "$work/c_pkgconfig" \
-  $(PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" pkg-config --cflags --libs deixis)
+# Plain C with pkg-config, as a Makefile would (the prefix moved: --define-prefix).
+flags=$(PKG_CONFIG_PATH="$prefix/$libdir/pkgconfig" pkg-config --define-prefix --cflags --libs deixis)
+cc -std=c99 -Wall -Wextra -Werror -pedantic "$source_dir/tests/install/consumer/c_client.c" -o "$work/c_pkgconfig" $flags
 LD_LIBRARY_PATH="$prefix/$libdir" "$work/c_pkgconfig"
