@@ -9,6 +9,7 @@ endif()
 find_package(ZLIB REQUIRED)
 
 set(DEIXIS_DEVICES_PARSER_SOURCES
+  capture_devices.cpp
   capture_summary.cpp
   glove.cpp
   gzip_file.cpp
