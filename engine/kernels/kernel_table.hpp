@@ -34,7 +34,7 @@ struct ForwardArgs {
 };
 
 struct NetworkKernels {
-  const char* isa;  ///< "avx512", "avx2", "sse2" or "scalar"
+  const char* isa;  ///< "avx512", "avx2", "sse2", "neon" or "scalar"
   /// products[96] of one frame's 12 angles.
   void (*angle_products)(const PackedNetwork& net, const float* angles, float* products) noexcept;
   /// Expert weights of both windows of `count` avatars (eq. 1).

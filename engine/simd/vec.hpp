@@ -1,21 +1,23 @@
 #pragma once
 // Fixed-width float vectors for the engine's hot kernels, built from the
 // widest registers the translation unit is compiled for: AVX-512 (zmm),
-// AVX2 + FMA (ymm), SSE2 (xmm, the x86-64 baseline), or plain floats
-// elsewhere. Vec<8> holds the gating GRU's 6 units (padded), Vec<16> the
+// AVX2 + FMA (ymm), SSE2 (xmm, the x86-64 baseline), NEON (the 128-bit
+// Advanced SIMD every AArch64 core has), or plain floats elsewhere. Vec<8> holds the gating GRU's 6 units (padded), Vec<16> the
 // latent width; the same kernel source serves every instruction set.
 //
 // Everything here lives in a namespace named after the instruction set
-// (deixis::simd_avx512, simd_avx2, simd_sse2, simd_scalar), so translation
+// (deixis::simd_avx512, simd_avx2, simd_sse2, simd_neon, simd_scalar), so translation
 // units compiled with different flags never share a symbol (no ODR clash,
 // no AVX-512 code reached from a baseline caller). No Eigen and no standard
 // library templates inside: their instantiations would be shared.
 //
-// fma(a, b, c) = a * b + c: fused (one rounding) where the ISA has FMA,
-// a multiply then an add on SSE2, so results differ between ISAs by float
-// rounding only.
+// fma(a, b, c) = a * b + c: fused (one rounding) where the ISA has FMA
+// (AVX2, AVX-512, NEON), a multiply then an add on SSE2, so results differ
+// between ISAs by float rounding only.
 #if defined(__x86_64__) || defined(_M_X64) || defined(__i386__)
 #include <immintrin.h>
+#elif defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
 #endif
 
 #if defined(__AVX512F__) && defined(__AVX2__) && defined(__FMA__)
@@ -27,6 +29,10 @@
 #elif defined(__SSE2__)
 #define DEIXIS_SIMD_NS simd_sse2
 #define DEIXIS_SIMD_MAX_LANES 4
+#elif defined(__aarch64__) && defined(__ARM_NEON)
+#define DEIXIS_SIMD_NS simd_neon
+#define DEIXIS_SIMD_MAX_LANES 4
+#define DEIXIS_SIMD_NEON 1
 #else
 #define DEIXIS_SIMD_NS simd_scalar
 #define DEIXIS_SIMD_MAX_LANES 1
@@ -56,14 +62,42 @@
 namespace deixis::DEIXIS_SIMD_NS {
 
 /// The instruction set this namespace was compiled for.
+#if defined(DEIXIS_SIMD_NEON)
+inline constexpr const char* kIsaName = "neon";
+#else
 inline constexpr const char* kIsaName =
     DEIXIS_SIMD_MAX_LANES == 16 ? "avx512" : DEIXIS_SIMD_MAX_LANES == 8 ? "avx2" : DEIXIS_SIMD_MAX_LANES == 4 ? "sse2" : "scalar";
+#endif
 
 // One native register of L lanes and its operations.
 template <int L>
 struct Reg;
 
-#if DEIXIS_SIMD_MAX_LANES >= 4
+#if defined(DEIXIS_SIMD_NEON)
+// NEON: fused multiply-add (vfmaq_f32, one rounding, as FMA on AVX2); the
+// exp's n rounds to nearest, ties to even (vcvtnq_s32_f32), as SSE's
+// _mm_cvtps_epi32 does under the default rounding mode.
+template <>
+struct Reg<4> {
+  float32x4_t v;
+  static DEIXIS_SIMD_INLINE Reg load(const float* p) { return {vld1q_f32(p)}; }
+  DEIXIS_SIMD_INLINE void store(float* p) const { vst1q_f32(p, v); }
+  static DEIXIS_SIMD_INLINE Reg set1(float x) { return {vdupq_n_f32(x)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator+(Reg a, Reg b) { return {vaddq_f32(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator-(Reg a, Reg b) { return {vsubq_f32(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {vmulq_f32(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {vdivq_f32(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {vfmaq_f32(c.v, a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {vmaxq_f32(a.v, b.v)}; }
+  friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {vminq_f32(a.v, b.v)}; }
+  /// n = round-to-nearest(y) as a float, and 2^n (for |n| <= 126).
+  friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
+    const int32x4_t i = vcvtnq_s32_f32(y.v);
+    n.v = vcvtq_f32_s32(i);
+    pow2n.v = vreinterpretq_f32_s32(vshlq_n_s32(vaddq_s32(i, vdupq_n_s32(127)), 23));
+  }
+};
+#elif DEIXIS_SIMD_MAX_LANES >= 4
 template <>
 struct Reg<4> {
   __m128 v;
