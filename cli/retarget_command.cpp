@@ -1,5 +1,8 @@
 // `deixis retarget [options] SESSION.csv`: retargets a tracked session to the
-// avatar and writes the avatar's motion as CSV.
+// avatar and writes the avatar's motion as CSV. Streams: one session row is
+// read, retargeted and written at a time, so memory does not grow with the
+// session (--html excepted: the report inlines the files). All outputs are
+// committed together at the end (output_files.hpp).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +22,8 @@
 #ifdef DEIXIS_HAVE_VIEWER
 #include "../viewer/report.hpp"
 #endif
+#include "bvh_stream.hpp"
+#include "output_files.hpp"
 #include "session_csv.hpp"
 
 namespace {
@@ -37,7 +42,7 @@ void print_usage(std::FILE* out) {
                "  --avatar-root x,y,z,yaw the avatar's root in its room (default 0,0,0,0)\n"
                "  --mode pointing|touching|auto  (default auto: touching within 0.8 m x scale)\n"
                "  --handedness right|left the user's pointing hand (default right)\n"
-               "  --out FILE              output CSV (default: standard output)\n"
+               "  --out FILE              output CSV (default, or -: standard output, row by row)\n"
                "  --skeleton FILE         the avatar's skeleton (JSON, ik/README.md; default: the built-in\n"
                "                          adult skeleton at the avatar's height)\n"
                "  --ik ccd|fabrik         the IK solver for the upper body (default ccd)\n"
@@ -53,7 +58,9 @@ void print_usage(std::FILE* out) {
                "  --bvh-axes model|right-handed  the BVH's coordinates: the CSV's (default; left-handed, so\n"
                "                          right-handed tools such as Blender show a mirror image) or\n"
                "                          right-handed y-up with z negated (the right arm stays right)\n"
-               "Yaw turns about +y; yaw 0 faces +z, yaw 90 faces +x.\n");
+               "Yaw turns about +y; yaw 0 faces +z, yaw 90 faces +x.\n"
+               "Outputs are written to temporaries beside them and renamed only when the whole session has\n"
+               "succeeded; an output that is an input or another output is refused (README.md).\n");
 }
 
 int fail(const std::string& message) {
@@ -84,45 +91,50 @@ bool parse_height(const std::string& text, float& out) {
   return true;
 }
 
-void append_number(std::string& s, double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, ",%.7g", v);
-  s += buf;
-}
+/// The most of a session --html inlines: the report carries the session, the
+/// output CSV and the BVH (README.md, "deixis retarget").
+constexpr std::size_t kMaxReportSessionBytes = std::size_t(32) << 20;
 
-// The HTML report: the viewer with the session, the output and the BVH inlined.
-deixis::Status write_report(const std::string& html_path, const std::string& session_path, const std::string& output_csv,
-                            const std::string& bvh_path, const std::string& user_room_path,
-                            const std::string& avatar_room_path, double user_yaw_deg, double avatar_yaw_deg) {
+// The HTML report's text: the viewer with the session, the output and the BVH inlined.
+deixis::Result<std::string> report_text(const std::string& html_path, const std::string& session_path,
+                                        std::string session_csv, std::string output_csv, std::string bvh,
+                                        const std::string& bvh_path, const std::string& user_room_path,
+                                        const std::string& avatar_room_path, double user_yaw_deg,
+                                        double avatar_yaw_deg) {
+  deixis::Result<std::string> r;
 #ifdef DEIXIS_HAVE_VIEWER
   deixis::ReportInputs in;
   in.user_root_yaw_deg = user_yaw_deg;
   in.avatar_root_yaw_deg = avatar_yaw_deg;
   if (!user_room_path.empty()) {
-    if (deixis::Status s = deixis::read_file(user_room_path, in.user_room_json); !s) return s;
-    if (deixis::Status s = deixis::read_file(avatar_room_path, in.avatar_room_json); !s) return s;
+    if (deixis::Status s = deixis::read_file(user_room_path, in.user_room_json); !s) return {{}, s};
+    if (deixis::Status s = deixis::read_file(avatar_room_path, in.avatar_room_json); !s) return {{}, s};
     in.user_room_name = user_room_path.substr(user_room_path.find_last_of('/') + 1);
     in.avatar_room_name = avatar_room_path.substr(avatar_room_path.find_last_of('/') + 1);
   }
-  if (deixis::Status s = deixis::read_file(session_path, in.session_csv); !s) return s;
-  in.session_name = session_path.substr(session_path.find_last_of('/') + 1);
-  in.output_csv = output_csv;
+  in.session_csv = std::move(session_csv);
+  in.session_name = session_path == "-" ? "session.csv" : session_path.substr(session_path.find_last_of('/') + 1);
+  in.output_csv = std::move(output_csv);
   in.output_name = "avatar.csv";
   if (!bvh_path.empty()) {
-    if (deixis::Status s = deixis::read_file(bvh_path, in.bvh); !s) return s;
+    in.bvh = std::move(bvh);
     in.bvh_name = bvh_path.substr(bvh_path.find_last_of('/') + 1);
   }
-  return deixis::write_html_report(html_path, in);
+  r = deixis::html_report(in);
+  if (!r) r.status = r.status.prefixed(html_path + ": ");
 #else
   (void)session_path;
+  (void)session_csv;
   (void)output_csv;
+  (void)bvh;
   (void)bvh_path;
   (void)user_room_path;
   (void)avatar_room_path;
   (void)user_yaw_deg;
   (void)avatar_yaw_deg;
-  return deixis::Status::error(html_path + ": this build of deixis has no viewer (viewer/ was not built)");
+  r.status = deixis::Status::error(html_path + ": this build of deixis has no viewer (viewer/ was not built)");
 #endif
+  return r;
 }
 
 }  // namespace
@@ -214,6 +226,22 @@ int run_retarget(int argc, char** argv) {
     return 2;
   }
   if (avatar_height < 0.0f) avatar_height = user_height;
+  if (out_path.empty()) out_path = "-";
+  if (bvh_path == "-" || html_path == "-")
+    return fail("only --out can be standard output (-); give --bvh and --html a file");
+
+  // Before anything is read or written: no output may be an input or another output.
+  {
+    std::vector<deixis::cli::NamedPath> inputs = {{"the session", session_path}};
+    if (!weights_path.empty()) inputs.push_back({"--weights", weights_path});
+    if (!skeleton_path.empty()) inputs.push_back({"--skeleton", skeleton_path});
+    if (!user_room_path.empty()) inputs.push_back({"--user-room", user_room_path});
+    if (!avatar_room_path.empty()) inputs.push_back({"--avatar-room", avatar_room_path});
+    std::vector<deixis::cli::NamedPath> outputs = {{"--out", out_path}};
+    if (!bvh_path.empty()) outputs.push_back({"--bvh", bvh_path});
+    if (!html_path.empty()) outputs.push_back({"--html", html_path});
+    if (const deixis::Status s = deixis::cli::check_outputs(inputs, outputs); !s) return fail(s.message());
+  }
 
   deixis::Result<std::shared_ptr<const deixis::ModelWeights>> model;
   if (weights_path.empty()) {
@@ -238,10 +266,16 @@ int run_retarget(int argc, char** argv) {
     avatar_room = std::move(r.value);
   }
 
-  std::vector<deixis::cli::SessionFrame> frames;
-  std::string error;
-  if (!deixis::cli::read_session_csv(session_path, frames, error, !have_rooms)) return fail(error);
-  const bool inferring = have_rooms && (infer_targets || !frames.front().has_targets);
+  // The session is read row by row below; --html keeps a copy of its text for the report.
+  std::string session_text;
+  deixis::cli::SessionReader session;
+  if (const deixis::Status s = session.open(session_path, !have_rooms, html_path.empty() ? nullptr : &session_text,
+                                            kMaxReportSessionBytes);
+      !s)
+    return fail(s.message());
+  deixis::cli::SessionFrame first;
+  if (!session.next(first)) return fail(session.status().message());
+  const bool inferring = have_rooms && (infer_targets || !session.has_targets());
 
   deixis::AvatarSettings settings;  // the session is in the model's convention
   settings.user_height_m = user_height;
@@ -283,6 +317,7 @@ int run_retarget(int argc, char** argv) {
     if (const deixis::Status s = inference.configure(is, user_room, avatar_room); !s) return fail(s.message());
   }
   std::unique_ptr<deixis::ik::Skeleton> skeleton;
+  std::string error;
   if (!skeleton_path.empty()) {
     skeleton = std::make_unique<deixis::ik::Skeleton>();
     if (!deixis::ik::load_skeleton_json(skeleton_path, *skeleton, error)) return fail(error);
@@ -294,16 +329,39 @@ int run_retarget(int argc, char** argv) {
   // avatar's height, pointing with the user's hand, unless --skeleton).
   const deixis::ik::Skeleton& solved = avatar.skeleton();
 
-  std::vector<deixis::ik::SkeletonPose> bvh_frames;
-  if (!bvh_path.empty()) bvh_frames.reserve(frames.size());
-  std::string out = "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,"
-                    "hand_px,hand_py,hand_pz,hand_qx,hand_qy,hand_qz,hand_qw,tip_px,tip_py,tip_pz";
-  for (int k = 0; k < deixis::kOutputs; ++k) out += ",y" + std::to_string(k);
-  out += ",ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz";
-  if (inferring) out += ",target_user_id,target_avatar_id,target_action,target_confidence";
-  out += "\n";
+  // Every output goes to its temporary now; all are renamed at the very end.
+  // --html keeps copies of the CSV and the BVH for the report.
+  std::string output_text, bvh_text;
+  deixis::cli::OutputFile out, bvh, html;
+  if (const deixis::Status s = out.open(out_path, html_path.empty() ? nullptr : &output_text); !s) return fail(s.message());
+  deixis::cli::BvhStream bvh_stream;
+  std::size_t bvh_count_offset = 0;
+  std::string line;
+  line.reserve(4096);
+  if (!bvh_path.empty()) {
+    if (const deixis::Status s = bvh.open(bvh_path, html_path.empty() ? nullptr : &bvh_text); !s) return fail(s.message());
+    if (!bvh_stream.begin(solved, bvh_options, 1.0 / settings.network_rate_hz, line, bvh_count_offset, error))
+      return fail(bvh_path + ": " + error);
+    bvh.write(line);
+  }
+  if (!html_path.empty())
+    if (const deixis::Status s = html.open(html_path); !s) return fail(s.message());
+
+  line = "frame,time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,"
+         "hand_px,hand_py,hand_pz,hand_qx,hand_qy,hand_qz,hand_qw,tip_px,tip_py,tip_pz";
+  for (int k = 0; k < deixis::kOutputs; ++k) line += ",y" + std::to_string(k);
+  line += ",ik_tip_px,ik_tip_py,ik_tip_pz,ik_head_px,ik_head_py,ik_head_pz";
+  if (inferring) line += ",target_user_id,target_avatar_id,target_action,target_confidence";
+  line += "\n";
+  out.write(line);
+
   std::uint64_t written = 0, last_serial = 0;
-  for (const auto& f : frames) {
+  const long first_frame_number = first.frame;
+  deixis::cli::SessionFrame f = first;
+  std::string bvh_line;
+  bvh_line.reserve(4096);
+  char number[32];
+  do {
     // One row of the session: all three sources at the row's time. At
     // 30 fps each row is one network frame; other rates are resampled.
     deixis::TrackingInput in;
@@ -329,70 +387,81 @@ int run_retarget(int argc, char** argv) {
     // does; at higher rates some rows do; a row after a gap may make several,
     // of which the newest is written).
     const deixis::NetworkFrame& latest = avatar.latest_frame();
-    if (latest.serial != last_serial) {
-      last_serial = latest.serial;
-      ++written;
-      const deixis::AvatarEffectors& e = latest.effectors;
-      if (!bvh_path.empty()) bvh_frames.push_back(latest.pose);
-      const bool on_row = std::abs(latest.time_s - f.time) <= 1e-4;
-      out += std::to_string(on_row ? f.frame : frames.front().frame + static_cast<long>(latest.index));
-      append_number(out, on_row ? f.time : latest.time_s);
-      const auto write_pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
-        for (int k = 0; k < 3; ++k) append_number(out, p(k));
-        append_number(out, q.x());
-        append_number(out, q.y());
-        append_number(out, q.z());
-        append_number(out, q.w());
-      };
-      write_pose(e.head_position_world, e.head_rotation_world);
-      write_pose(e.hand_position_world, e.hand_rotation_world);
-      for (int k = 0; k < 3; ++k) append_number(out, e.fingertip_position_world(k));
-      for (int k = 0; k < deixis::kOutputs; ++k) append_number(out, e.y(k));
-      for (int k = 0; k < 3; ++k) append_number(out, latest.pose.position_world[static_cast<std::size_t>(solved.tip)](k));
-      for (int k = 0; k < 3; ++k) append_number(out, latest.pose.position_world[static_cast<std::size_t>(solved.head)](k));
-      if (inferred) {
-        out += ",";
-        out += inferred->has_target ? inferred->user_object_id : "";
-        out += ",";
-        out += inferred->has_target ? inferred->avatar_object_id : "";
-        out += inferred->action == deixis::DeicticAction::touching ? ",touching" : ",pointing";
-        append_number(out, inferred->confidence);
-      }
-      out += "\n";
+    if (latest.serial == last_serial) continue;
+    last_serial = latest.serial;
+    ++written;
+    const deixis::AvatarEffectors& e = latest.effectors;
+    if (!bvh_path.empty()) {
+      if (!bvh_stream.frame(latest.pose, bvh_line, error)) return fail(bvh_path + ": " + error);
+      bvh.write(bvh_line);
     }
-  }
-  if (!bvh_path.empty() &&
-      !deixis::ik::write_bvh(bvh_path, solved, bvh_frames.data(), bvh_frames.size(), bvh_options, error))
-    return fail(error);
+    const bool on_row = std::abs(latest.time_s - f.time) <= 1e-4;
+    std::snprintf(number, sizeof number, "%ld",
+                  on_row ? f.frame : first_frame_number + static_cast<long>(latest.index));
+    line = number;
+    deixis::cli::append_cell(line, on_row ? f.time : latest.time_s);
+    const auto write_pose = [&](const Eigen::Vector3f& p, const Eigen::Quaternionf& q) {
+      for (int k = 0; k < 3; ++k) deixis::cli::append_cell(line, p(k));
+      deixis::cli::append_cell(line, q.x());
+      deixis::cli::append_cell(line, q.y());
+      deixis::cli::append_cell(line, q.z());
+      deixis::cli::append_cell(line, q.w());
+    };
+    write_pose(e.head_position_world, e.head_rotation_world);
+    write_pose(e.hand_position_world, e.hand_rotation_world);
+    for (int k = 0; k < 3; ++k) deixis::cli::append_cell(line, e.fingertip_position_world(k));
+    for (int k = 0; k < deixis::kOutputs; ++k) deixis::cli::append_cell(line, e.y(k));
+    for (int k = 0; k < 3; ++k)
+      deixis::cli::append_cell(line, latest.pose.position_world[static_cast<std::size_t>(solved.tip)](k));
+    for (int k = 0; k < 3; ++k)
+      deixis::cli::append_cell(line, latest.pose.position_world[static_cast<std::size_t>(solved.head)](k));
+    if (inferred) {
+      line += ",";
+      line += inferred->has_target ? inferred->user_object_id : "";
+      line += ",";
+      line += inferred->has_target ? inferred->avatar_object_id : "";
+      line += inferred->action == deixis::DeicticAction::touching ? ",touching" : ",pointing";
+      deixis::cli::append_cell(line, inferred->confidence);
+    }
+    line += "\n";
+    out.write(line);
+  } while (session.next(f));
+  if (!session.status()) return fail(session.status().message());
 
-  // The BVH is complete by now; if the CSV cannot be written, it goes too.
-  const auto drop_bvh = [&] {
-    if (!bvh_path.empty()) std::remove(bvh_path.c_str());
-  };
-  if (out_path.empty() || out_path == "-") {
-    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size() || std::fflush(stdout) != 0) {
-      drop_bvh();
-      return fail("cannot write to standard output");
-    }
-    return 0;
-  }
-  if (const deixis::Status saved = deixis::write_file_atomically(out_path, out); !saved) {
-    drop_bvh();
-    return fail(saved.message());
+  if (!bvh_path.empty()) {
+    const std::string count = deixis::cli::BvhStream::count_field(bvh_stream.frames());
+    bvh.patch(bvh_count_offset, count.data(), count.size());
   }
   if (!html_path.empty()) {
     // The roots as the avatar used them: the user's calibrated from the first head sample unless given.
     const double user_yaw = settings.calibrate_user_root
-                                ? deixis::calibrate_root(frames.front().user.head_position,
-                                                         frames.front().user.head_rotation).yaw / deixis::kRadiansPerDegree
+                                ? deixis::calibrate_root(first.user.head_position, first.user.head_rotation).yaw /
+                                      deixis::kRadiansPerDegree
                                 : settings.user_root.yaw_deg;
-    const deixis::Status report = write_report(html_path, session_path, out, bvh_path, user_room_path, avatar_room_path,
-                                               user_yaw, settings.avatar_root.yaw_deg);
-    if (!report) return fail(report.message());
+    // The report needs the files complete: finish them first (their copies are final then).
+    if (const deixis::Status s = out.finish(); !s) return fail(s.message());
+    if (!bvh_path.empty())
+      if (const deixis::Status s = bvh.finish(); !s) return fail(s.message());
+    auto report = report_text(html_path, session_path, std::move(session_text), std::move(output_text),
+                              std::move(bvh_text), bvh_path, user_room_path, avatar_room_path, user_yaw,
+                              settings.avatar_root.yaw_deg);
+    if (!report) return fail(report.status.message());
+    html.write(report.value);
+    if (const deixis::Status s = html.finish(); !s) return fail(s.message());
+  } else {
+    if (const deixis::Status s = out.finish(); !s) return fail(s.message());
+    if (!bvh_path.empty())
+      if (const deixis::Status s = bvh.finish(); !s) return fail(s.message());
+  }
+  // Everything is complete and on disk: only now do the targets change.
+  for (deixis::cli::OutputFile* o : {&out, &bvh, &html}) {
+    if (o->path().empty()) continue;
+    if (const deixis::Status s = o->publish(); !s) return fail(s.message());
   }
   std::fprintf(stderr, "deixis retarget: %zu frames -> %s%s%s%s%s (weights: %s)\n", static_cast<std::size_t>(written),
-               out_path.c_str(), bvh_path.empty() ? "" : ", ", bvh_path.c_str(), html_path.empty() ? "" : ", ",
-               html_path.c_str(), weights_path.empty() ? "built-in default" : weights_path.c_str());
+               out_path == "-" ? "standard output" : out_path.c_str(), bvh_path.empty() ? "" : ", ", bvh_path.c_str(),
+               html_path.empty() ? "" : ", ", html_path.c_str(),
+               weights_path.empty() ? "built-in default" : weights_path.c_str());
   if (!html_path.empty()) std::fprintf(stderr, "deixis retarget: open %s in a browser to see the user and the avatar\n", html_path.c_str());
   return 0;
 }
