@@ -351,9 +351,23 @@ def person_takes(person, height, style, seed, repeats_single, two_cases=None):
     return out
 
 
-def test_people(seed):
+def test_people(seed, extra_heights=()):
+    """The test people: styles drawn in order, the default three first, so adding
+    heights leaves the 161/172/179 cm people exactly as they were."""
     rng = np.random.default_rng([seed, 7777])
-    return [(f'test-{int(round(h * 100))}', h, sample_style(rng)) for h in TEST_HEIGHTS_M]
+    heights = list(TEST_HEIGHTS_M) + [h for h in extra_heights if h not in TEST_HEIGHTS_M]
+    return [(f'test-{int(round(h * 100))}', h, sample_style(rng)) for h in heights]
+
+
+def heights_arg(text):
+    try:
+        out = [float(v) for v in text.split(',') if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected heights in metres, comma-separated') from None
+    for h in out:
+        if not 1.0 <= h <= 2.3:
+            raise argparse.ArgumentTypeError(f'height {h} m outside 1.0 .. 2.3 m')
+    return out
 
 
 def main(argv=None):
@@ -361,10 +375,23 @@ def main(argv=None):
     p.add_argument('--out', default=os.path.join(os.path.dirname(__file__), '..', '..', 'out', 'takes'))
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--repeats', type=int, default=2, help='takes per single-target grid point (training person)')
+    p.add_argument('--two-cases', type=int, default=None,
+                   help='two-target takes per category of the 170 cm person (default: every ordered pair)')
+    p.add_argument('--train-heights', type=heights_arg, default=[],
+                   help='further training people (the training style, other body sizes), e.g. 1.40,1.50,1.60')
+    p.add_argument('--extra-repeats', type=int, default=1, help='single-target repeats of those people')
+    p.add_argument('--extra-two-cases', type=int, default=40, help='two-target takes per category of those people')
+    p.add_argument('--test-heights', type=heights_arg, default=[],
+                   help='test people beyond 161/172/179 cm (styles drawn after theirs), e.g. 1.45,1.95')
+    p.add_argument('--no-test', action='store_true', help='training people only (validation sets)')
     a = p.parse_args(argv)
     start = time.time()
-    people = [('train-170', TRAIN_HEIGHT_M, TRAINING_STYLE, 'train', a.repeats, None)]
-    people += [(name, h, s, 'test', 1, TEST_TWO_TARGET_CASES) for name, h, s in test_people(a.seed)]
+    people = [('train-170', TRAIN_HEIGHT_M, TRAINING_STYLE, 'train', a.repeats, a.two_cases)]
+    people += [(f'train-{int(round(h * 100))}', h, TRAINING_STYLE, 'train', a.extra_repeats, a.extra_two_cases)
+               for h in a.train_heights if abs(h - TRAIN_HEIGHT_M) > 1e-9]
+    if not a.no_test:
+        people += [(name, h, s, 'test', 1, TEST_TWO_TARGET_CASES)
+                   for name, h, s in test_people(a.seed, a.test_heights)]
     total = 0
     for name, h, style, split, reps, two in people:
         folder = os.path.join(a.out, split, name)

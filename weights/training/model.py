@@ -62,10 +62,11 @@ class GatingNetwork(nn.Module):
 class DeixisNet(nn.Module):
     """Gating + AngleNet + recurrent module + MotionNet (section 4.2)."""
 
-    def __init__(self):
+    def __init__(self, n_features=N_ANGLE):
         super().__init__()
+        self.n = n_features
         self.gating_network = GatingNetwork()
-        self.angle_encoder = MixtureLayerPair(N_ANGLE, LATENT, LATENT)
+        self.angle_encoder = MixtureLayerPair(n_features, LATENT, LATENT)
         self.motion_decoder = MixtureLayerPair(LATENT + 1, LATENT, N_OUT)
         self.gru = nn.GRU(LATENT, LATENT, num_layers=2, batch_first=True)
 
@@ -74,13 +75,14 @@ class DeixisNet(nn.Module):
 
         Returns y [B, 21] for the frame after the avatar window.
         """
-        gate_user = self.gating_network(user_window[..., 12:15])
-        gate_avatar = self.gating_network(avatar_window[..., 12:15])
-        z_user = self.angle_encoder(user_window[..., :12], gate_user)
-        z_avatar = self.angle_encoder(avatar_window[..., :12], gate_avatar)
+        n = self.n
+        gate_user = self.gating_network(user_window[..., n:n + 3])
+        gate_avatar = self.gating_network(avatar_window[..., n:n + 3])
+        z_user = self.angle_encoder(user_window[..., :n], gate_user)
+        z_avatar = self.angle_encoder(avatar_window[..., :n], gate_avatar)
         rec, _ = self.gru(z_user + z_avatar)
         c = rec[:, -1]
-        motion_in = torch.cat([c, avatar_window[:, -1, 15:16]], dim=-1)
+        motion_in = torch.cat([c, avatar_window[:, -1, n + 3:n + 4]], dim=-1)
         return self.motion_decoder(motion_in, gate_avatar[:, -1])
 
 
@@ -107,35 +109,46 @@ class MlpBaseline(nn.Module):
     that the MLP (taking the 15 angle+target features directly) matches it.
     """
 
-    def __init__(self, hidden=None):
+    def __init__(self, hidden=None, n_features=N_ANGLE):
         super().__init__()
-        hidden = hidden or mlp_hidden_for(count_parameters(DeixisNet()))
-        self.angle_encoder = PlainLayerPair(N_ANGLE + 3, hidden, LATENT)
+        self.n = n_features
+        hidden = hidden or mlp_hidden_for(count_parameters(DeixisNet(n_features)), n_features)
+        self.angle_encoder = PlainLayerPair(n_features + 3, hidden, LATENT)
         self.motion_decoder = PlainLayerPair(LATENT + 1, hidden, N_OUT)
         self.gru = nn.GRU(LATENT, LATENT, num_layers=2, batch_first=True)
 
     def forward(self, user_window, avatar_window):
-        z = self.angle_encoder(user_window[..., :15]) + self.angle_encoder(avatar_window[..., :15])
+        n = self.n
+        z = self.angle_encoder(user_window[..., :n + 3]) + self.angle_encoder(avatar_window[..., :n + 3])
         rec, _ = self.gru(z)
-        return self.motion_decoder(torch.cat([rec[:, -1], avatar_window[:, -1, 15:16]], dim=-1))
+        return self.motion_decoder(torch.cat([rec[:, -1], avatar_window[:, -1, n + 3:n + 4]], dim=-1))
 
 
 def count_parameters(model):
     return sum(p.numel() for p in model.parameters())
 
 
-def mlp_hidden_for(target):
+def mlp_hidden_for(target, n_features=N_ANGLE):
     """Largest hidden width whose MLP baseline has no more parameters than target."""
     best = 1
     for h in range(1, 512):
-        if count_parameters(MlpBaseline(hidden=h)) <= target:
+        if count_parameters(MlpBaseline(hidden=h, n_features=n_features)) <= target:
             best = h
     return best
 
 
-def make_model(kind):
+# Section 5.1.1's pos-rot input: head and hand positions and 6D rotations and the
+# fingertip position (21 numbers) in place of the 12 angles.
+N_POSROT = 21
+FEATURES = {'angle': N_ANGLE, 'posrot': N_POSROT}
+
+
+def make_model(kind, input_kind='angle'):
+    if input_kind not in FEATURES:
+        raise ValueError(f"unknown input {input_kind!r} (expected 'angle' or 'posrot')")
+    n = FEATURES[input_kind]
     if kind == 'moe':
-        return DeixisNet()
+        return DeixisNet(n)
     if kind == 'mlp':
-        return MlpBaseline()
+        return MlpBaseline(n_features=n)
     raise ValueError(f"unknown model kind {kind!r} (expected 'moe' or 'mlp')")

@@ -101,11 +101,25 @@ def take_rows(take):
                       scale_feature(take.height_m, take.touching))
 
 
-def take_outputs(take):
-    """Ground-truth outputs [n, 21]; pointing outputs are for scale 1 (divided back)."""
+def posrot_rows(take):
+    """Section 5.1.1's pos-rot rows [n, 25]: head position and 6D, hand position and 6D,
+    fingertip, target feature, and the scale height / 1.70 for pointing and touching alike."""
+    head_rot, hand_rot = quat_to_matrix(take.head_quat), quat_to_matrix(take.hand_quat)
+    angle = input_rows(take.head_pos, head_rot[:, :, 2], take.tip, take.target, take.height_m / 1.70)
+    return np.concatenate([take.head_pos, matrix_to_6d(head_rot), take.hand_pos,
+                           matrix_to_6d(hand_rot), take.tip, angle[:, 12:16]], axis=1)
+
+
+def rows_for(take, input_kind):
+    return posrot_rows(take) if input_kind == 'posrot' else take_rows(take)
+
+
+def take_outputs(take, input_kind='angle'):
+    """Ground-truth outputs [n, 21]; with angle input, pointing outputs are for scale 1
+    (divided back); pos-rot outputs are the avatar's own (its scale is an input)."""
     y = output_vectors(quat_to_matrix(take.head_quat), take.head_pos,
                        quat_to_matrix(take.hand_quat), take.hand_pos, take.tip)
-    if not take.touching:
+    if not take.touching and input_kind == 'angle':
         s = take.height_m / 1.70
         y[:, 6:9] /= s
         y[:, 15:21] /= s
@@ -117,13 +131,14 @@ def clip_starts(n_frames):
     return list(range(0, n_frames - CLIP_LENGTH + 1, step))
 
 
-def pair_clips(user, avatar):
+def pair_clips(user, avatar, input_kind='angle'):
     """Clips of (user rows, avatar rows, avatar outputs), each [k, 30, *]."""
     u, a = pair_takes(user, avatar)
-    ru, ra, ya = take_rows(u), take_rows(a), take_outputs(a)
+    ru, ra, ya = rows_for(u, input_kind), rows_for(a, input_kind), take_outputs(a, input_kind)
     starts = clip_starts(len(ru))
     if not starts:
-        return np.zeros((0, CLIP_LENGTH, 16)), np.zeros((0, CLIP_LENGTH, 16)), np.zeros((0, CLIP_LENGTH, 21))
+        w = ru.shape[1]
+        return np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, 21))
     idx = np.array(starts)[:, None] + np.arange(CLIP_LENGTH)
     return ru[idx], ra[idx], ya[idx]
 
@@ -144,15 +159,16 @@ def sample_pairs(takes, rng, n_pairs):
     return pairs
 
 
-def build_clips(takes, pairs, rng):
-    """Clips for the given pairs; touching takes get a random scale in {0.9, 1, 1.1} each."""
+def build_clips(takes, pairs, rng, input_kind='angle'):
+    """Clips for the given pairs; touching takes (with pos-rot input, all takes: section
+    5.1.1) get a random scale in {0.9, 1, 1.1} each, user and avatar independently."""
     us, as_, ys = [], [], []
     for i, j in pairs:
         a, b = takes[i], takes[j]
-        if a.touching:
+        if a.touching or input_kind == 'posrot':
             a = scaled(a, TOUCH_SCALES[rng.integers(3)])
             b = scaled(b, TOUCH_SCALES[rng.integers(3)])
-        u, av, y = pair_clips(a, b)
+        u, av, y = pair_clips(a, b, input_kind)
         us.append(u), as_.append(av), ys.append(y)
     return (np.concatenate(us).astype(np.float32), np.concatenate(as_).astype(np.float32),
             np.concatenate(ys).astype(np.float32))

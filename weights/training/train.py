@@ -26,6 +26,7 @@ from discriminators import TemporalDiscriminator, lsgan_discriminator_loss, lsga
 from model import count_parameters, make_model
 from pairing import WINDOW, build_clips, sample_pairs
 from takes import read_take
+from torch_geometry import POSITION_COLUMNS, ROTATION_COLUMNS, tip_from_output_t
 
 OUTPUT_FRAMES = 10
 ADV_WEIGHT = 0.5
@@ -55,11 +56,43 @@ def reconstruction_loss(y_hat, y):
     return (y_hat - y).abs().sum(-1).mean()
 
 
+def tip_loss(y_hat, y):
+    """L1 of the fingertip in the root frame (R_hand * tip_hand + hand), metres.
+
+    Eq. 5 weighs the fingertip only through its hand-frame offset; the avatar's
+    touching error is the root-frame point, where a hand-rotation error moves
+    the tip by 16 cm x the angle.
+    """
+    return (tip_from_output_t(y_hat) - tip_from_output_t(y)).abs().sum(-1).mean()
+
+
+def motion_tracks(y):
+    """[B, T, 21] -> [B, T, 24]: head and hand positions, 6D rotations, root-frame tip."""
+    return torch.cat([y[..., POSITION_COLUMNS], y[..., ROTATION_COLUMNS], tip_from_output_t(y)], dim=-1)
+
+
+def smoothness_loss(y_hat, y):
+    """L1 between the second and third frame differences of predicted and true motion.
+
+    The 10 teacher-forced outputs are preceded by 3 true frames, so the first
+    differences straddle the seam; a network whose output jumps as the window
+    slides by one frame pays here (the avatar's jitter), not in eq. 5.
+    """
+    past = y[:, WINDOW - 3:WINDOW]
+    fake = motion_tracks(torch.cat([past, y_hat], dim=1))
+    real = motion_tracks(y[:, WINDOW - 3:WINDOW + OUTPUT_FRAMES])
+    loss = 0.0
+    for order in (2, 3):
+        df, dr = torch.diff(fake, n=order, dim=1), torch.diff(real, n=order, dim=1)
+        loss = loss + (df - dr).abs().sum(-1).mean()
+    return loss
+
+
 class Trainer:
     def __init__(self, args):
         self.args = args
         torch.manual_seed(args.seed)
-        self.model = make_model(args.model)
+        self.model = make_model(args.model, getattr(args, 'input', 'angle'))
         self.d_short = TemporalDiscriminator(kernel=2)
         self.d_long = TemporalDiscriminator(kernel=10)
         if args.optimizer == 'sgd':
@@ -113,12 +146,17 @@ class Trainer:
         y_hat = self.model(uw, aw).reshape(y.shape[0], OUTPUT_FRAMES, -1)
         y_out = y[:, WINDOW:WINDOW + OUTPUT_FRAMES]
         rec = reconstruction_loss(y_hat, y_out)
+        extra = 0.0
+        if getattr(self.args, 'tip_weight', 0.0) > 0:
+            extra = extra + self.args.tip_weight * tip_loss(y_hat, y_out)
+        if getattr(self.args, 'smooth_weight', 0.0) > 0:
+            extra = extra + self.args.smooth_weight * smoothness_loss(y_hat, y)
         past = y[:, WINDOW - OUTPUT_FRAMES:WINDOW]
         real = y[:, WINDOW - OUTPUT_FRAMES:]
         fake = torch.cat([past, y_hat], dim=1)
         gen = lsgan_generator_loss(self.d_short, fake) + lsgan_generator_loss(self.d_long, fake)
         self.opt_g.zero_grad(set_to_none=True)
-        (rec + ADV_WEIGHT * gen).backward()
+        (rec + extra + ADV_WEIGHT * gen).backward()
         self.opt_g.step()
         fake = fake.detach()
         dis = ADV_WEIGHT * (lsgan_discriminator_loss(self.d_short, real, fake)
@@ -136,7 +174,8 @@ def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch):
     if epoch < args.epochs_easy:
         u, a, y = easy_clips
     else:
-        hu, ha, hy = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng)
+        hu, ha, hy = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng,
+                                 args.input)
         # Single-target clips stay in the mix so the easy task is not forgotten.
         keep = rng.permutation(len(easy_clips[0]))[:len(hu) // 2]
         u = np.concatenate([hu, easy_clips[0][keep]])
@@ -171,6 +210,14 @@ def main(argv=None):
     p.add_argument('--budget-min', type=float, default=60.0, help='stop after this many minutes')
     p.add_argument('--threads', type=int, default=1)
     p.add_argument('--resume', action='store_true', help='continue from OUT/checkpoint.pt')
+    p.add_argument('--input', choices=['angle', 'posrot'], default='angle',
+                   help="angle: the paper's features; posrot: section 5.1.1's position-rotation ablation")
+    p.add_argument('--tip-weight', type=float, default=0.0,
+                   help='weight of the L1 loss on the root-frame fingertip (metres); 0: eq. 5 only')
+    p.add_argument('--smooth-weight', type=float, default=0.0,
+                   help='weight of the L1 loss on the 2nd and 3rd frame differences of the output motion')
+    p.add_argument('--snapshot-every-min', type=float, default=0.0,
+                   help='if > 0, copy the checkpoint to OUT/snapshots/ every this many training minutes')
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
@@ -181,7 +228,7 @@ def main(argv=None):
     easy_takes = [t for t in takes if not t.two_targets]
     hard_takes = [t for t in takes if t.two_targets]
     rng0 = np.random.default_rng([args.seed, 424242])
-    easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0)
+    easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input)
     print(f'{len(takes)} takes, {len(easy_clips[0])} single-target clips '
           f'({time.time() - t_load:.1f} s)', flush=True)
 
@@ -206,6 +253,7 @@ def main(argv=None):
         for b in range(0, len(u) - args.batch + 1, args.batch):
             sums += tr.step(u[b:b + args.batch], a[b:b + args.batch], y[b:b + args.batch])
             n += 1
+        before = tr.elapsed
         tr.elapsed += time.time() - t0
         rec, gen, dis = sums / max(n, 1)
         phase = 'easy' if tr.epoch < args.epochs_easy else 'hard'
@@ -218,6 +266,10 @@ def main(argv=None):
               f'dis {dis:.4f} lr {lr:.2e} | {tr.elapsed / 60:.1f} min, ~{max(left, 0) / 60:.1f} min left',
               flush=True)
         save_atomic(tr.state(), ckpt_path)
+        period = 60.0 * args.snapshot_every_min
+        if period > 0 and int(tr.elapsed / period) > int(before / period):
+            os.makedirs(os.path.join(args.out, 'snapshots'), exist_ok=True)
+            save_atomic(tr.state(), os.path.join(args.out, 'snapshots', f'epoch-{tr.epoch:05d}.pt'))
 
     save_atomic(tr.model.state_dict(), os.path.join(args.out, 'model_last_iterate.pt'))
     final = tr.ema if tr.ema is not None else tr.model

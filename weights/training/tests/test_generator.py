@@ -140,5 +140,19 @@ class MotionFacts(unittest.TestCase):
         self.assertEqual(len(rolls), 4)
 
 
+class People(unittest.TestCase):
+    def test_more_test_heights_leave_the_first_three_alone(self):
+        base, more = g.test_people(1), g.test_people(1, [1.45, 1.95])
+        self.assertEqual(base, more[:3])
+        self.assertEqual([p[0] for p in more[3:]], ['test-145', 'test-195'])
+        self.assertNotEqual(more[3][2], more[4][2])
+
+    def test_heights_argument(self):
+        self.assertEqual(g.heights_arg('1.40,2.00'), [1.40, 2.00])
+        for bad in ('1.4,x', '0.3'):
+            with self.assertRaises(Exception):
+                g.heights_arg(bad)
+
+
 if __name__ == '__main__':
     unittest.main()

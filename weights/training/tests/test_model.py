@@ -10,7 +10,7 @@ import features as F
 import generator as g
 import pairing as P
 from body import Body
-from model import DeixisNet, MlpBaseline, count_parameters
+from model import DeixisNet, MlpBaseline, count_parameters, make_model
 
 
 class Features(unittest.TestCase):
@@ -62,6 +62,18 @@ class Network(unittest.TestCase):
         mlp = count_parameters(MlpBaseline())
         self.assertLessEqual(mlp, 10528)
         self.assertGreater(mlp, 10528 * 0.97)
+
+    def test_posrot_sizes(self):
+        # Section 5.1.1: the angle encoder reads 21 pos-rot numbers (9 more inputs x 16 x 6 experts).
+        moe = make_model('moe', 'posrot')
+        self.assertEqual(count_parameters(moe), 10528 + 9 * 16 * 6)
+        mlp = count_parameters(make_model('mlp', 'posrot'))
+        self.assertLessEqual(mlp, count_parameters(moe))
+        self.assertGreater(mlp, count_parameters(moe) * 0.97)
+        w = torch.zeros(3, 20, 25)
+        self.assertEqual(tuple(moe.eval()(w, w).shape), (3, 21))
+        with self.assertRaises(ValueError):
+            make_model('moe', 'quaternions')
 
     def test_batch_of_windows_equals_one_by_one(self):
         torch.manual_seed(0)

@@ -92,5 +92,34 @@ class Pairing(unittest.TestCase):
         self.assertAlmostEqual(P.take_rows(s)[0, 15], 1.1)
 
 
+class SizesAndPosRot(unittest.TestCase):
+    def test_pairs_cross_body_sizes(self):
+        grid = g.single_targets(False)
+        takes = [g.generate_take(Body(h), g.TRAINING_STYLE, 'point_one', [grid[k]], np.random.default_rng(k))
+                 for k, h in enumerate((1.40, 1.40, 2.00, 2.00))]
+        pairs = P.sample_pairs(takes, np.random.default_rng(3), 40)
+        self.assertTrue(any(takes[i].height_m != takes[j].height_m for i, j in pairs))
+        # Pointing outputs are divided back to 1.70 m: a 2.00 m person's pose is a 1.70 m one.
+        y = P.take_outputs(takes[2])
+        np.testing.assert_allclose(y[0, 15:18], takes[2].hand_pos[0] * 1.70 / 2.00)
+
+    def test_posrot_rows_and_scales(self):
+        a, b = two_takes('point_two')
+        rows = P.posrot_rows(a)
+        self.assertEqual(rows.shape, (a.n_frames, 25))
+        np.testing.assert_allclose(rows[:, 0:3], a.head_pos)
+        np.testing.assert_allclose(rows[:, 9:12], a.hand_pos)
+        np.testing.assert_allclose(rows[:, 18:21], a.tip)
+        np.testing.assert_allclose(rows[:, 21:24], P.take_rows(a)[:, 12:15])
+        self.assertAlmostEqual(rows[0, 24], 1.0)
+        # Pos-rot: pointing is scaled too (section 5.1.1) and outputs are the avatar's own.
+        s = P.scaled(a, 1.1)
+        self.assertAlmostEqual(P.posrot_rows(s)[0, 24], 1.1)
+        np.testing.assert_allclose(P.take_outputs(s, 'posrot')[:, 15:18], s.hand_pos)
+        u, av, y = P.build_clips([a, b], [(0, 1)] * 8, np.random.default_rng(0), 'posrot')
+        self.assertEqual(u.shape[2], 25)
+        self.assertGreater(len(np.unique(np.round(av[:, 0, 24], 6))), 1)
+
+
 if __name__ == '__main__':
     unittest.main()
