@@ -16,6 +16,14 @@ add_library(deixis_service STATIC daemon/config.cpp daemon/pose_packet.cpp daemo
             daemon/websocket.cpp daemon/daemon.cpp)
 target_link_libraries(deixis_service PUBLIC deixis_link deixis::pipeline deixis::engine deixis::weights deixis::ik deixis::scene
                       nlohmann_json::nlohmann_json PRIVATE deixis_warnings PkgConfig::SODIUM)
+# The `devices` source needs the device drivers (DEIXIS_BUILD_DEVICES).
+if(TARGET deixis::devices)
+  target_sources(deixis_service PRIVATE daemon/device_source.cpp)
+  target_link_libraries(deixis_service PUBLIC deixis::devices)
+  target_compile_definitions(deixis_service PRIVATE DEIXIS_SERVICE_DEVICES=1)
+else()
+  target_compile_definitions(deixis_service PRIVATE DEIXIS_SERVICE_DEVICES=0)
+endif()
 add_executable(deixisd deixisd.cpp)
 target_link_libraries(deixisd PRIVATE deixis_service deixis_warnings)
 install(TARGETS deixisd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

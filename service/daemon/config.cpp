@@ -87,6 +87,30 @@ std::string resolve(const std::string& base, const std::string& p) {
   return p.empty() || p[0] == '/' ? p : folder_of(base) + p;
 }
 
+// A rigid offset between a device and the body part it is worn on: within
+// 0.5 m, a unit quaternion [x, y, z, w].
+Status device_offset(const Node& n, Eigen::Vector3d& position, Eigen::Quaterniond& rotation) {
+  Status s = n.only({"position", "rotation"});
+  Eigen::Vector3f p = Eigen::Vector3f::Zero();
+  if (s) s = n.vec3("position", p, false);
+  if (s && p.norm() > 0.5f) s = Status::error(n.field("position") + ": an offset of more than 0.5 m is not a mounting");
+  position = p.cast<double>();
+  if (!s || !n.has("rotation")) return s;
+  const json& a = n.at("rotation");
+  if (!a.is_array() || a.size() != 4) return Status::error(n.field("rotation") + ": must be [x, y, z, w]");
+  double q[4];
+  for (int i = 0; i < 4; ++i) {
+    if (!a[std::size_t(i)].is_number()) return Status::error(n.field("rotation") + ": must be [x, y, z, w]");
+    q[i] = a[std::size_t(i)].get<double>();
+    if (!std::isfinite(q[i])) return Status::error(n.field("rotation") + ": must be finite");
+  }
+  rotation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
+  if (std::abs(rotation.norm() - 1.0) > 1e-3)
+    return Status::error(n.field("rotation") + ": not a unit quaternion (norm " + json(rotation.norm()).dump() + ")");
+  rotation.normalize();
+  return Status::ok();
+}
+
 Status root_frame(const Node& n, RootFrame& out) {
   Status s = n.only({"position", "yaw_deg"});
   if (s) s = n.vec3("position", out.origin_world, true);
@@ -227,9 +251,23 @@ Status parse(const json& doc, const std::string& path, DaemonConfig& c) {
     if (s) s = src.address("listen", c.source.listen, true);
   } else if (text == "devices") {
     c.source.type = SourceType::devices;
-    s = src.only({"type", "capture"});
-    if (s) s = src.string("capture", c.source.capture, true);
+    s = src.only({"type", "head", "wrist", "stations", "capture", "speed", "head_offset", "wrist_offset"});
+    if (s) s = src.string("head", c.source.head_serial, true);
+    if (s) s = src.string("wrist", c.source.wrist_serial, true);
+    if (s) s = src.string("stations", c.source.stations, false);
+    if (s) s = src.string("capture", c.source.capture, false);
+    if (s && c.source.stations.empty() && c.source.capture.empty())
+      s = Status::error("source.stations: missing (live devices need the base stations' libsurvive configuration)");
+    c.source.stations = resolve(path, c.source.stations);
     c.source.capture = resolve(path, c.source.capture);
+    if (s && src.has("speed") && c.source.capture.empty()) s = Status::error("source.speed: only with source.capture");
+    if (s) s = src.number("speed", c.source.speed, false, 0, 100);
+    if (s && src.has("head_offset"))
+      s = device_offset(Node(src.at("head_offset"), "source.head_offset"), c.source.head_offset_position,
+                        c.source.head_offset_rotation);
+    if (s && src.has("wrist_offset"))
+      s = device_offset(Node(src.at("wrist_offset"), "source.wrist_offset"), c.source.wrist_offset_position,
+                        c.source.wrist_offset_rotation);
   } else {
     s = Status::error("source.type: '" + text + "': use replay, udp or devices");
   }

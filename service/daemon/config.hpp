@@ -32,7 +32,15 @@ struct SourceConfig {
   double speed = 1.0;      ///< replay: 1 real time, 2 twice as fast, 0 as fast as possible
   bool loop = false;       ///< replay: start again at the end
   sockaddr_in listen{};    ///< udp: where the XR app sends pose packets (pose_packet.hpp)
-  std::string capture;     ///< devices: a usbmon capture to replay through the device drivers
+  /// devices: the Lighthouse devices (device_source.hpp); `capture` empty
+  /// means live over hidapi, else a capture replayed at `speed`.
+  std::string capture;
+  std::string stations;      ///< devices: libsurvive configuration (default: CAPTURE.json)
+  std::string head_serial, wrist_serial;
+  Eigen::Vector3d head_offset_position = Eigen::Vector3d::Zero();  ///< head in the head device's frame, m
+  Eigen::Quaterniond head_offset_rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d wrist_offset_position = Eigen::Vector3d::Zero();  ///< wrist in the wrist tracker's frame (strap), m
+  Eigen::Quaterniond wrist_offset_rotation = Eigen::Quaterniond::Identity();
 };
 
 struct OutputConfig {

@@ -12,11 +12,15 @@
 #include <nlohmann/json.hpp>
 
 #include "../../cli/session_csv.hpp"
+#include "../../features/convention.hpp"
 #include "../../ik/default_skeleton.hpp"
 #include "../../ik/pose.hpp"
 #include "../../scene/room_json.hpp"
 #include "../../weights/default_model.hpp"
 #include "../../weights/load.hpp"
+#if DEIXIS_SERVICE_DEVICES
+#include "device_source.hpp"
+#endif
 
 namespace deixis::service {
 
@@ -123,6 +127,33 @@ using nlohmann::json;
 json vec_json(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 }  // namespace
 
+#if DEIXIS_SERVICE_DEVICES
+// The devices source's frames into the daemon: tracking space -> model
+// convention (features/convention.hpp), complete frames only.
+struct Daemon::DeviceFrames final : TrackingFrameSink {
+  Daemon* daemon = nullptr;
+  void on_frame(const devices::TrackingFrame& f) noexcept override {
+    if (!f.head_valid || !f.wrist_valid) return;
+    const auto to_model = [](const devices::Pose& p) {
+      Pose openxr;
+      openxr.position = p.position.cast<float>();
+      openxr.rotation = p.rotation.cast<float>().normalized();
+      return from_openxr(openxr);
+    };
+    const Pose head = to_model(f.head_world), hand = to_model(f.right_wrist_world);
+    TrackingSample_world user;
+    user.head_position = head.position;
+    user.head_rotation = head.rotation;
+    user.hand_position = hand.position;
+    user.hand_rotation = hand.rotation;
+    user.fingertip_position = point_from_openxr(f.index_tip_world.cast<float>());
+    daemon->process_sample(user, f.time_s, f.index, nullptr, nullptr);
+  }
+};
+#else
+struct Daemon::DeviceFrames {};
+#endif
+
 Daemon::Daemon() = default;
 Daemon::~Daemon() { stop(); }
 
@@ -148,8 +179,11 @@ Status Daemon::start(const DaemonConfig& config) {
   room_ = config.room;
   started_at_ = monotonic_s();
   cpu_at_start_ = process_cpu_s();
+#if !DEIXIS_SERVICE_DEVICES
   if (config.source.type == SourceType::devices)
-    return Status::error(config.path + ": source.type 'devices' is not available in this build yet (use udp or replay)");
+    return Status::error(config.path + ": source.type 'devices': this deixisd was built without the device drivers "
+                         "(DEIXIS_BUILD_DEVICES=OFF); use udp or replay");
+#endif
 
   const weights::LoadResult loaded =
       config.weights_path.empty() ? weights::load_default_model() : weights::load_weights_file(config.weights_path);
@@ -166,6 +200,26 @@ Status Daemon::start(const DaemonConfig& config) {
     Status s = pose_socket_.bind(config.source.listen);
     if (!s) return s.prefixed(config.path + ": source.listen: ");
   }
+#if DEIXIS_SERVICE_DEVICES
+  if (config.source.type == SourceType::devices) {
+    DeviceSourceConfig dc;
+    dc.head_serial = config.source.head_serial;
+    dc.wrist_serial = config.source.wrist_serial;
+    dc.stations = config.source.stations;
+    dc.capture = config.source.capture;
+    dc.speed = config.source.speed;
+    dc.head_offset.position = config.source.head_offset_position;
+    dc.head_offset.rotation = config.source.head_offset_rotation;
+    dc.wrist_offset.position = config.source.wrist_offset_position;
+    dc.wrist_offset.rotation = config.source.wrist_offset_rotation;
+    device_source_ = std::make_unique<DeviceSource>();
+    Status s = device_source_->open(dc);
+    if (!s) return s.prefixed(config.path + ": source.");
+    device_frames_ = std::make_unique<DeviceFrames>();
+    device_frames_->daemon = this;
+    device_source_started_ = false;
+  }
+#endif
   if (!config.user.root_from_first_frame) {
     user_root_ = config.user.root_world;
     user_root_set_ = true;
@@ -242,6 +296,9 @@ Status Daemon::reload(const DaemonConfig& c) {
 }
 
 bool Daemon::replay_finished() const noexcept {
+#if DEIXIS_SERVICE_DEVICES
+  if (device_source_) return device_source_->finished();
+#endif
   return session_ && !config_.source.loop && replay_next_ >= session_->size();
 }
 
@@ -521,6 +578,20 @@ void Daemon::process_sample(const TrackingSample_world& user, double source_time
 }
 
 void Daemon::poll_source(double now) noexcept {
+#if DEIXIS_SERVICE_DEVICES
+  if (device_source_) {
+    // A capture starts once every peer's room is in and its link is up, as a replay does.
+    if (!device_source_started_) {
+      if (device_source_->is_capture())
+        for (std::size_t i = 0; i < peers_.size(); ++i)
+          if (!peers_[i].have_room || !link_.connected(int(i))) return;
+      device_source_->start(now);
+      device_source_started_ = true;
+    }
+    device_source_->poll(now, *device_frames_);
+    return;
+  }
+#endif
   if (session_) {
     // A replay starts once every peer's room is in, so that it is retargeted from its first frame.
     if (!replay_started_) {
@@ -631,6 +702,9 @@ void Daemon::run_once(double max_wait_s) noexcept {
   double now = monotonic_s();
   double wait = max_wait_s;
   if (config_.output.rate_hz > 0.0) wait = std::min(wait, next_tick_ - now);
+#if DEIXIS_SERVICE_DEVICES
+  if (device_source_) wait = std::min(wait, device_source_->is_capture() ? device_source_->wait_s(now) : 0.001);
+#endif
   if (session_ && replay_started_ && !replay_finished()) {
     if (config_.source.speed > 0.0 && replay_next_ < session_->size()) {
       const double due = replay_start_ + ((*session_)[std::size_t(replay_next_)].time - session_->front().time) /

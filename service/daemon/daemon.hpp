@@ -32,6 +32,8 @@ struct SessionFrame;
 
 namespace deixis::service {
 
+class DeviceSource;
+
 class ControlServer;
 
 class Daemon : public LinkHandler {
@@ -60,6 +62,8 @@ class Daemon : public LinkHandler {
   const Link& link() const noexcept { return link_; }
   const DaemonConfig& config() const noexcept { return config_; }
   bool replay_finished() const noexcept;
+  /// The devices source (null for the others), for its counts and tests.
+  const DeviceSource* device_source() const noexcept { return device_source_.get(); }
   std::uint64_t replay_position() const noexcept { return replay_next_; }
   sockaddr_in websocket_address() const noexcept { return websocket_.local_address(); }
 
@@ -127,6 +131,10 @@ class Daemon : public LinkHandler {
   std::uint64_t replay_next_ = 0;
   UdpSocket pose_socket_;
   std::uint64_t last_pose_sequence_ = 0;
+  std::unique_ptr<DeviceSource> device_source_;  ///< null unless source.type is devices
+  bool device_source_started_ = false;
+  struct DeviceFrames;
+  std::unique_ptr<DeviceFrames> device_frames_;
 
   // Outputs.
   UdpSocket render_socket_;

@@ -7,6 +7,11 @@ add_dependencies(service_two_sites_test deixis)
 deixis_add_test(service_three_sites_test SOURCES three_sites_test.cpp LIBS deixis_service)
 target_include_directories(service_three_sites_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(service_three_sites_test deixis)
+if(TARGET deixis::devices)
+  deixis_add_test(service_device_source_test SOURCES device_source_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+                  LIBS deixis_service ${CMAKE_DL_LIBS} Threads::Threads)
+  target_include_directories(service_device_source_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endif()
 # The two-site cases, one ctest entry each (each well under a minute).
 add_test(NAME service_two_sites_lossless COMMAND service_two_sites_test "lossless*")
 add_test(NAME service_two_sites_flood COMMAND service_two_sites_test "a flood*")
