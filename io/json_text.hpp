@@ -3,14 +3,17 @@
 // file deixis reads (weights, skeletons, rooms, rigs, configs). Beyond plain
 // nlohmann-json: a duplicate key is an error (not "last one wins"), nesting
 // deeper than a limit is refused before it costs memory, a number that
-// overflows a double is refused, and every error names the source, line and
-// column. Needs nlohmann-json (its SAX interface); the includer links it.
+// overflows a double is refused ("out of range"), and every error names the
+// source, line and column in printable text. Needs nlohmann-json (its SAX
+// interface); the includer links it.
 #include <cstddef>
+#include <iterator>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "printable_text.hpp"
 #include "status.hpp"
 
 namespace deixis {
@@ -35,28 +38,36 @@ inline std::string text_position(const std::string& text, std::size_t offset) {
   return "line " + std::to_string(line) + ", column " + std::to_string(column);
 }
 
-/// Printable form of a short piece of outside text for a message: control
-/// bytes and non-ASCII bytes become \xNN, and it is cut at `max_chars`.
-inline std::string printable(const std::string& s, std::size_t max_chars = 40) {
-  std::string out;
-  for (unsigned char c : s) {
-    if (out.size() >= max_chars) {
-      out += "...";
-      break;
-    }
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      static const char hex[] = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    }
-  }
-  return out;
-}
-
 namespace detail {
+
+// Walks the text for nlohmann's lexer and remembers the last byte it read, so
+// that an error of ours (duplicate key, depth) can name its line and column.
+struct TrackingIterator {
+  using iterator_category = std::input_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+
+  const char* at = nullptr;
+  const char** last_read = nullptr;
+
+  reference operator*() const {
+    *last_read = at;
+    return *at;
+  }
+  TrackingIterator& operator++() {
+    ++at;
+    return *this;
+  }
+  TrackingIterator operator++(int) {
+    TrackingIterator old = *this;
+    ++at;
+    return old;
+  }
+  bool operator==(const TrackingIterator& o) const { return at == o.at; }
+  bool operator!=(const TrackingIterator& o) const { return at != o.at; }
+};
 
 // A SAX handler building the document, with the checks above. nlohmann's
 // parser reports its own errors (syntax, number overflow) to parse_error
@@ -89,13 +100,20 @@ class StrictJsonBuilder {
     std::string what = e.what();
     const std::size_t colon = what.find(": ");
     message_ = colon == std::string::npos ? what : what.substr(colon + 2);
-    if (e.id == 406) message_ = "a number too large for a double (" + message_ + ")";
+    if (e.id == 406) {
+      // "[json.exception.out_of_range.406] number overflow parsing '1e400'"
+      const std::size_t q = what.find('\'');
+      const std::string number = q == std::string::npos ? std::string() : what.substr(q + 1, what.size() - q - 2);
+      message_ = "number " + printable(number) + " is out of range (beyond +-1.8e308, the largest double)";
+      out_of_range_ = true;
+    }
     return false;
   }
 
   const std::string& message() const noexcept { return message_; }
   std::size_t error_position() const noexcept { return error_position_; }
   bool own_error() const noexcept { return own_error_; }
+  bool out_of_range() const noexcept { return out_of_range_; }
 
  private:
   bool put(json v) {
@@ -147,6 +165,7 @@ class StrictJsonBuilder {
   std::string message_;
   std::size_t error_position_ = 0;
   bool own_error_ = false;
+  bool out_of_range_ = false;
 };
 
 }  // namespace detail
@@ -162,10 +181,15 @@ inline Status parse_json_text(const std::string& text, const std::string& source
   nlohmann::json doc;
   detail::StrictJsonBuilder builder(doc, limits.max_depth);
   // The lexer reads byte by byte; our checks run as each event arrives.
-  const bool ok = nlohmann::json::sax_parse(text, &builder, nlohmann::json::input_format_t::json, true);
+  const char* last_read = text.data();
+  const detail::TrackingIterator first{text.data(), &last_read}, last{text.data() + text.size(), &last_read};
+  const bool ok = nlohmann::json::sax_parse(first, last, &builder, nlohmann::json::input_format_t::json, true);
   if (!ok) {
-    if (builder.own_error()) return Status::error(source + ": " + builder.message());
+    if (builder.own_error())
+      return Status::error(source + ": " + text_position(text, static_cast<std::size_t>(last_read - text.data())) +
+                           ": " + builder.message());
     const std::size_t at = builder.error_position() > 0 ? builder.error_position() - 1 : 0;
+    if (builder.out_of_range()) return Status::error(source + ": " + text_position(text, at) + ": " + builder.message());
     return Status::error(source + ": " + text_position(text, at) + ": not valid JSON: " + printable(builder.message(), 160));
   }
   out = std::move(doc);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../io/printable_text.hpp"
 #include "load_result.hpp"
 #include "tensor_layout.hpp"
 
@@ -40,20 +41,20 @@ inline LoadResult assemble_model(const std::vector<NamedTensor>& tensors, Hand h
     std::size_t slot = kTensorCount;
     for (std::size_t k = 0; k < kTensorCount; ++k)
       if (views[k].name == t.name) slot = k;
-    if (slot == kTensorCount) return load_error(source, "unknown tensor '" + t.name + "' (not part of this network)");
+    if (slot == kTensorCount) return load_error(source, "unknown tensor '" + printable(t.name) + "' (not part of this network)");
     const TensorView& v = views[slot];
-    if (seen[slot]) return load_error(source, "tensor '" + t.name + "' appears twice");
+    if (seen[slot]) return load_error(source, "tensor '" + printable(t.name) + "' appears twice");
     seen[slot] = true;
     const std::vector<int> expected(v.shape.begin(), v.shape.begin() + v.rank);
     if (t.shape != expected)
-      return load_error(source, "tensor '" + t.name + "' has shape " + shape_string(t.shape) + ", expected " +
+      return load_error(source, "tensor '" + printable(t.name) + "' has shape " + shape_string(t.shape) + ", expected " +
                                     shape_string(expected));
     if (t.data.size() != static_cast<std::size_t>(v.size()))
-      return load_error(source, "tensor '" + t.name + "' has " + std::to_string(t.data.size()) +
+      return load_error(source, "tensor '" + printable(t.name) + "' has " + std::to_string(t.data.size()) +
                                     " values, its shape needs " + std::to_string(v.size()));
     for (std::size_t k = 0; k < t.data.size(); ++k) {
       if (!std::isfinite(t.data[k]))
-        return load_error(source, "tensor '" + t.name + "' value " + std::to_string(k) + " is not finite");
+        return load_error(source, "tensor '" + printable(t.name) + "' value " + std::to_string(k) + " is not finite");
       v.at(static_cast<int>(k)) = t.data[k];
     }
     if (v.learnable) learnable += v.size();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../io/printable_text.hpp"
 #include "assemble.hpp"
 #include "crc32.hpp"
 #include "format_header.hpp"
@@ -97,17 +98,21 @@ inline LoadResult parse_binary_weights(const unsigned char* data, std::size_t si
   for (NamedTensor& t : tensors) {
     std::uint32_t name_length = 0, rank = 0;
     if (!in.u16(name_length) || !in.bytes(t.name, name_length)) return truncated("tensor name");
-    if (!in.u8(rank)) return truncated("rank of '" + t.name + "'");
-    if (rank < 1 || rank > 3) return load_error(source, "tensor '" + t.name + "' has rank " + std::to_string(rank));
+    if (!in.u8(rank)) return truncated("rank of '" + printable(t.name) + "'");
+    if (rank < 1 || rank > 3)
+      return load_error(source, "tensor '" + printable(t.name) + "' has rank " + std::to_string(rank) + " at byte " +
+                                    std::to_string(sizeof(kBinaryMagic) + in.position() - 1) + " (1 to 3)");
     std::size_t n = 1;
     for (std::uint32_t k = 0; k < rank; ++k) {
       std::uint32_t d = 0;
-      if (!in.u32(d)) return truncated("shape of '" + t.name + "'");
-      if (d == 0 || d > 4096) return load_error(source, "tensor '" + t.name + "' has dimension " + std::to_string(d));
+      if (!in.u32(d)) return truncated("shape of '" + printable(t.name) + "'");
+      if (d == 0 || d > 4096)
+        return load_error(source, "tensor '" + printable(t.name) + "' has dimension " + std::to_string(d) + " at byte " +
+                                      std::to_string(sizeof(kBinaryMagic) + in.position() - 4) + " (1 to 4096)");
       t.shape.push_back(static_cast<int>(d));
       n *= d;
     }
-    if (in.remaining() / 4 < n) return truncated("data of '" + t.name + "'");
+    if (in.remaining() / 4 < n) return truncated("data of '" + printable(t.name) + "'");
     t.data.resize(n);
     for (float& v : t.data) in.f32(v);
   }

@@ -2,6 +2,8 @@
 // The readable JSON weights format (weights/README.md): format name and
 // version, hand, architecture sizes, parameter count, and named tensors with
 // shapes and row-major data. Needs nlohmann-json.
+#include <cfloat>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -16,7 +18,8 @@ namespace deixis::weights {
 
 inline constexpr const char* kJsonFormatName = "deixis-weights";
 
-/// Parses a JSON weights document. `source` names it in errors.
+/// Parses a JSON weights document. `source` names it in errors, which also
+/// name the key or tensor (its name and index) and the problem.
 inline LoadResult parse_json_weights(const std::string& text, const std::string& source) {
   using nlohmann::json;
   json doc;
@@ -33,8 +36,13 @@ inline LoadResult parse_json_weights(const std::string& text, const std::string&
                                   "tensors", "about", "provenance"};
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
-    if (!ok) return load_error(source, "unknown key '" + it.key() + "'");
+    if (!ok) return load_error(source, "unknown key '" + printable(it.key()) + "'");
   }
+  // The optional fields have one type each, so a misplaced value is not carried along.
+  if (auto a = doc.find("about"); a != doc.end() && !a->is_string())
+    return load_error(source, "\"about\" must be a string (free text)");
+  if (auto p = doc.find("provenance"); p != doc.end() && !p->is_object())
+    return load_error(source, "\"provenance\" must be an object");
   const auto string_at = [&](const char* key) -> std::string {
     auto it = doc.find(key);
     return it != doc.end() && it->is_string() ? it->get<std::string>() : std::string();
@@ -42,8 +50,10 @@ inline LoadResult parse_json_weights(const std::string& text, const std::string&
   if (string_at("format") != kJsonFormatName)
     return load_error(source, std::string("\"format\" is not \"") + kJsonFormatName + "\"");
   auto version = doc.find("version");
-  if (version == doc.end() || !version->is_number_integer() || version->get<long long>() != kFormatVersion)
-    return load_error(source, "\"version\" is missing or not " + std::to_string(kFormatVersion));
+  // Compared as JSON values: a huge number must not wrap onto 1.
+  if (version == doc.end() || !version->is_number_integer() || *version != nlohmann::json(kFormatVersion))
+    return load_error(source, "\"version\" is " + (version == doc.end() ? std::string("missing") : printable(version->dump())) +
+                                  ", this build reads " + std::to_string(kFormatVersion));
   const std::string hand_name = string_at("handedness");
   if (hand_name != "right" && hand_name != "left")
     return load_error(source, "\"handedness\" must be \"right\" or \"left\"");
@@ -52,15 +62,20 @@ inline LoadResult parse_json_weights(const std::string& text, const std::string&
   for (const ArchitectureField& f : kArchitecture) {
     auto v = arch->find(std::string(f.name));
     if (v == arch->end() || !v->is_number_integer())
-      return load_error(source, "architecture." + std::string(f.name) + " is missing");
-    if (v->get<long long>() != f.value)
-      return load_error(source, "architecture." + std::string(f.name) + " = " + std::to_string(v->get<long long>()) +
+      return load_error(source, "architecture." + std::string(f.name) + " is missing or not a whole number");
+    if (*v != nlohmann::json(f.value))
+      return load_error(source, "architecture." + std::string(f.name) + " = " + printable(v->dump()) +
                                     ", this network has " + std::to_string(f.value));
   }
-  if (arch->size() != kArchitecture.size()) return load_error(source, "architecture has unknown fields");
+  for (auto it = arch->begin(); it != arch->end(); ++it) {
+    bool known = false;
+    for (const ArchitectureField& f : kArchitecture) known = known || it.key() == f.name;
+    if (!known) return load_error(source, "architecture has an unknown field '" + printable(it.key()) + "'");
+  }
   auto count = doc.find("parameter_count");
-  if (count != doc.end() && (!count->is_number_integer() || count->get<long long>() != kParameterCount))
-    return load_error(source, "\"parameter_count\" is not " + std::to_string(kParameterCount));
+  if (count != doc.end() && (!count->is_number_integer() || *count != nlohmann::json(kParameterCount)))
+    return load_error(source, "\"parameter_count\" is " + printable(count->dump()) + ", the network has " +
+                                  std::to_string(kParameterCount));
   auto list = doc.find("tensors");
   if (list == doc.end() || !list->is_array()) return load_error(source, "\"tensors\" is missing or not an array");
   std::vector<NamedTensor> tensors;
@@ -75,20 +90,32 @@ inline LoadResult parse_json_weights(const std::string& text, const std::string&
     if (name == item.end() || !name->is_string()) return load_error(source, where + " has no \"name\"");
     NamedTensor t;
     t.name = name->get<std::string>();
-    const std::string what = where + " ('" + t.name + "')";
-    if (item.size() != 3) return load_error(source, what + " has keys other than name, shape, data");
+    const std::string what = where + " ('" + printable(t.name) + "')";
+    for (auto k = item.begin(); k != item.end(); ++k)
+      if (k.key() != "name" && k.key() != "shape" && k.key() != "data")
+        return load_error(source, what + " has an unknown key '" + printable(k.key()) + "' (name, shape, data)");
     if (shape == item.end() || !shape->is_array()) return load_error(source, what + " has no \"shape\"");
-    for (const json& d : *shape) {
-      if (!d.is_number_integer() || d.get<long long>() < 1 || d.get<long long>() > 4096)
-        return load_error(source, what + " has a bad dimension in \"shape\"");
-      t.shape.push_back(static_cast<int>(d.get<long long>()));
+    if (shape->empty() || shape->size() > 3) return load_error(source, what + " has a \"shape\" of rank " + std::to_string(shape->size()) + " (1 to 3)");
+    for (std::size_t k = 0; k < shape->size(); ++k) {
+      const json& d = (*shape)[k];
+      // Read as signed, 2^64-1 would be -1: negatives are told apart first.
+      const bool positive = d.is_number_unsigned() || (d.is_number_integer() && d.get<long long>() > 0);
+      if (!positive || d.get<unsigned long long>() < 1 || d.get<unsigned long long>() > 4096)
+        return load_error(source, what + " shape[" + std::to_string(k) + "] = " + printable(d.dump()) +
+                                      " is not a dimension (1 to 4096)");
+      t.shape.push_back(static_cast<int>(d.get<unsigned long long>()));
     }
     if (data == item.end() || !data->is_array()) return load_error(source, what + " has no \"data\"");
     t.data.reserve(data->size());
     for (std::size_t k = 0; k < data->size(); ++k) {
       const json& v = (*data)[k];
       if (!v.is_number()) return load_error(source, what + " data[" + std::to_string(k) + "] is not a number");
-      t.data.push_back(v.get<float>());
+      // Converting a double beyond float's range is undefined behaviour: refuse it first.
+      const double x = v.get<double>();
+      if (!(std::fabs(x) <= static_cast<double>(FLT_MAX)))
+        return load_error(source, what + " data[" + std::to_string(k) + "] = " + printable(v.dump()) +
+                                      " is out of range for a 32-bit float (beyond +-3.4e38)");
+      t.data.push_back(static_cast<float>(x));
     }
     tensors.push_back(std::move(t));
   }

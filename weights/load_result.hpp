@@ -4,6 +4,7 @@
 #include <string>
 
 #include "../engine/model.hpp"
+#include "../io/status.hpp"
 
 namespace deixis::weights {
 
@@ -13,6 +14,8 @@ struct LoadResult {
   std::shared_ptr<const ModelWeights> model;
   std::string error;
   explicit operator bool() const noexcept { return model != nullptr; }
+  /// The same outcome in the library's one convention (io/status.hpp).
+  Status status() const { return model ? Status::ok() : Status::error(error); }
 };
 
 inline LoadResult load_error(const std::string& source, const std::string& what) {

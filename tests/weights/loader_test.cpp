@@ -157,7 +157,7 @@ TEST_CASE("tensor set: missing, unknown, wrong shape, negative variance, paramet
                    if (t["name"] == "motion_decoder.bn.running_var") t["data"][3] = -1.0;
                }),
                "'motion_decoder.bn.running_var' has a negative value");
-  expect_error(with([](auto& d) { d["tensors"][2]["data"][0] = 1e39; }), "not finite");
+  expect_error(with([](auto& d) { d["tensors"][2]["data"][0] = 1e39; }), "data[0] = 1e+39 is out of range for a 32-bit float");
   expect_error(with([](auto& d) { d["tensors"][2]["data"][0] = "0.5"; }), "data[0] is not a number");
   expect_error(with([](auto& d) { d["format"] = "other"; }), "\"format\"");
   expect_error(with([](auto& d) { d["version"] = 9; }), "\"version\"");
