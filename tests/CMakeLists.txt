@@ -50,6 +50,11 @@ if(DEIXIS_PYTHON)
   add_subdirectory(training)
 endif()
 
+# The IK-only avatar of the naturalness evaluation (weights/EVALUATION.md); built on request:
+# cmake --build DIR --target ik_avatar.
+add_executable(ik_avatar EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/weights/training/tools/ik_avatar.cpp)
+target_link_libraries(ik_avatar PRIVATE deixis::ik deixis::engine deixis_warnings)
+
 # The demo session of the README's first command is generated, not hand-made.
 add_executable(make_demo_session support/make_demo_session.cpp)
 target_link_libraries(make_demo_session PRIVATE deixis::engine deixis_warnings)
