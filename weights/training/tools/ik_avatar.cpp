@@ -4,7 +4,8 @@
 // position, fingertip in the hand frame; the avatar's root frame, metres),
 // solves the built-in skeleton of the given height with ik/ (CCD, warm-started
 // frame to frame), and writes per frame the solved head, wrist (position and
-// quaternion x y z w) and fingertip, root frame, as CSV on stdout.
+// quaternion x y z w of the tracked frame, columns right, up, forward) and
+// fingertip, root frame, as CSV on stdout.
 //
 //   ik_avatar HEIGHT_M < effectors.csv > solved.csv
 //
@@ -75,9 +76,12 @@ int main(int argc, char** argv) {
       return std::to_string(q.x()) + "," + std::to_string(q.y()) + "," + std::to_string(q.z()) + "," +
              std::to_string(q.w());
     };
-    std::cout << out(pose.position_world[skeleton.head]) << "," << quat(pose.rotation_world[skeleton.head]) << ","
-              << out(pose.position_world[skeleton.wrist]) << "," << quat(pose.rotation_world[skeleton.wrist])
-              << "," << out(pose.position_world[skeleton.tip]) << "\n";
+    // The tracked frames (the network's convention), not the joints' own axes.
+    const Eigen::Quaternionf head = pose.rotation_world[skeleton.head] * skeleton.head_frame_in_joint;
+    const Eigen::Quaternionf hand = pose.rotation_world[skeleton.wrist] * skeleton.hand_frame_in_joint;
+    std::cout << out(pose.position_world[skeleton.head]) << "," << quat(head) << ","
+              << out(pose.position_world[skeleton.wrist]) << "," << quat(hand) << ","
+              << out(pose.position_world[skeleton.tip]) << "\n";
   }
   return 0;
 }
