@@ -91,10 +91,30 @@ def make_cases(folder):
     return cases
 
 
-def cli_outputs(cli, weights, cases, workdir, label):
+def file_digest(path):
+    import hashlib
+    with open(path, 'rb') as f:
+        return hashlib.sha256(f.read()).hexdigest()[:16]
+
+
+CACHE = os.path.join(REPO, 'out', 'eval-cache')
+
+
+def cli_outputs(cli, weights, cases, workdir, label, cache=CACHE):
+    """The C++ path's outputs per case; kept under out/eval-cache/<weights digest>/ so that a
+    rerun (or the naturalness evaluation) resumes instead of running the CLI again."""
     outs = []
     t0 = time.time()
-    for n, (_, take, av_target) in enumerate(cases):
+    folder = os.path.join(cache, file_digest(weights)) if cache else None
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+    for n, (person, take, av_target) in enumerate(cases):
+        cached = os.path.join(folder, f'{person}-{take.category}-{n:04d}.npy') if folder else None
+        if cached and os.path.exists(cached):
+            y = np.load(cached)
+            if len(y) == take.n_frames:
+                outs.append(y)
+                continue
         session = os.path.join(workdir, 'session.csv')
         result = os.path.join(workdir, 'out.csv')
         write_session(session, take, av_target)
@@ -109,15 +129,28 @@ def cli_outputs(cli, weights, cases, workdir, label):
         with open(result) as f:
             rows = list(csv.DictReader(f))
         outs.append(np.array([[float(r[f'y{i}']) for i in range(21)] for r in rows]))
+        if cached:
+            np.save(cached + '.tmp.npy', outs[-1])
+            os.replace(cached + '.tmp.npy', cached)
         if n % 25 == 0 or n == len(cases) - 1:
             print(f'\r  {label}: {n + 1}/{len(cases)} takes ({time.time() - t0:.0f} s)', end='', flush=True)
     print()
     return outs
 
 
+def input_kind_of_state(state):
+    """'posrot' for a state dict trained on section 5.1.1's pos-rot input, else 'angle'."""
+    w = state.get('angle_encoder.w_l1', state.get('angle_encoder.l1.weight'))
+    n = w.shape[1] if w.dim() == 3 else w.shape[1] - 3
+    return 'posrot' if n == 21 else 'angle'
+
+
 def torch_outputs(state_dict_path, kind, cases):
-    model = make_model(kind)
-    model.load_state_dict(torch.load(state_dict_path, map_location='cpu'))
+    state = torch.load(state_dict_path, map_location='cpu')
+    if isinstance(state, dict) and 'state_dict' in state:
+        state = state['state_dict']
+    model = make_model(kind, input_kind_of_state(state))
+    model.load_state_dict(state)
     users = [with_target(c[1], glided(c[1].target)) for c in cases]
     return retarget(model, users, [glided(c[2]) for c in cases], [c[1].height_m for c in cases])
 

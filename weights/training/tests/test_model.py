@@ -103,5 +103,10 @@ class Network(unittest.TestCase):
         self.assertLessEqual((got - want).abs().max().item(), 1e-5)
 
 
+# naturalness.py's tests run in this ctest entry (training_model), keeping the suite's list as it is.
+from tests.test_naturalness_parts import Clips, FrechetDistance  # noqa: E402,F401
+
+
 if __name__ == '__main__':
     unittest.main()
+
