@@ -12,3 +12,14 @@ add_test(NAME cli_bvh_blender_import
                  ${CMAKE_CURRENT_SOURCE_DIR}/blender_bvh_import.py ${PROJECT_SOURCE_DIR}/examples/demo-session.csv
                  ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_bvh_blender_import PROPERTIES SKIP_RETURN_CODE 77)
+# A long session for the memory test and the whole-command figures (bench/README.md); generated, never committed.
+add_executable(make_long_session make_long_session.cpp)
+target_link_libraries(make_long_session PRIVATE deixis::engine deixis_warnings)
+target_include_directories(make_long_session PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# Hostile input and file systems (issue 15): about 100 runs of deixis; the memory case retargets
+# 110,000 rows (about 3 s of CPU, more wall time for the fsync of its 110 MB of output).
+deixis_add_test(cli_hostile_test SOURCES hostile_cli_test.cpp LIBS deixis::engine)
+target_include_directories(cli_hostile_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(cli_hostile_test PRIVATE DEIXIS_CLI="$<TARGET_FILE:deixis>"
+                           DEIXIS_MAKE_LONG_SESSION="$<TARGET_FILE:make_long_session>")
+add_dependencies(cli_hostile_test deixis make_long_session)
