@@ -39,3 +39,9 @@ if(TARGET deixis_pipeline)
   target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(bench_pipeline PRIVATE DEIXIS_DEMO_SESSION="${PROJECT_SOURCE_DIR}/examples/demo-session.csv")
 endif()
+
+# CLI: the session CSV read and the output CSV written, row by row (bench/README.md, "## CLI session CSV").
+add_executable(bench_cli_csv bench_cli_csv.cpp)
+target_link_libraries(bench_cli_csv PRIVATE benchmark::benchmark deixis::engine deixis_warnings)
+target_include_directories(bench_cli_csv PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bench_cli_csv PRIVATE DEIXIS_DEMO_SESSION="${PROJECT_SOURCE_DIR}/examples/demo-session.csv")
