@@ -23,3 +23,10 @@ target_include_directories(cli_hostile_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(cli_hostile_test PRIVATE DEIXIS_CLI="$<TARGET_FILE:deixis>"
                            DEIXIS_MAKE_LONG_SESSION="$<TARGET_FILE:make_long_session>")
 add_dependencies(cli_hostile_test deixis make_long_session)
+# A short run of the session CSV fuzzer (sanitizer build with DEIXIS_FUZZ; a few seconds).
+if(TARGET fuzz_session_csv)
+  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scratch_session_csv)
+  file(MAKE_DIRECTORY ${scratch})
+  add_test(NAME fuzz_session_csv_short
+           COMMAND fuzz_session_csv -runs=20000 -seed=1 -max_len=8192 ${scratch} ${PROJECT_SOURCE_DIR}/cli/fuzz/seeds)
+endif()
