@@ -198,7 +198,7 @@ def summarize(rows, people):
 def verdict(table, people):
     """The issue's targets: <= 3 deg HE, 4 deg VE, 6 cm PE, and within 1 deg / 1 cm of official."""
     rows = dict(table)
-    ours = next((v for k, v in table if k.startswith('deixis default')), None)
+    ours = table[0][1] if table and not table[0][0].startswith('official') else None
     official = next((v for k, v in table if k.startswith('official')), None)
     if ours is None:
         return []
@@ -244,15 +244,21 @@ def markdown(table, people, notes):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    p.add_argument('--takes', default=os.path.join(REPO, 'out', 'takes', 'test'))
-    p.add_argument('--cli', default=os.path.join(REPO, 'build-train', 'cli', 'deixis'))
+    p.add_argument('--takes', default=os.path.join(REPO, 'out', 'takes-v4', 'test'))
+    p.add_argument('--cli', default=os.path.join(REPO, 'build-eval', 'cli', 'deixis'))
     p.add_argument('--weights', default=os.path.join(REPO, 'weights', 'deixis-default.bin'),
                    help='shipped model, run through the C++ path')
+    p.add_argument('--label', default='deixis default', help="the --weights model's name in the table")
     p.add_argument('--moe-pt', help='state dict of the shipped model, for the PyTorch cross-check')
     p.add_argument('--mlp', help='state dict of the MLP baseline (PyTorch)')
+    p.add_argument('--moe-posrot', help="state dict of the pos-rot MoE (section 5.1.1's ablation, PyTorch)")
+    p.add_argument('--mlp-posrot', help='state dict of the pos-rot MLP (PyTorch)')
+    p.add_argument('--extra-weights', action='append', default=[],
+                   help='LABEL=FILE.bin: a further model through the C++ path (e.g. the previous default)')
     p.add_argument('--official', default='/work/shared/official/ismar2023-right.pt')
     p.add_argument('--out', default=os.path.join(REPO, 'weights', 'EVALUATION.md'))
-    p.add_argument('--notes', help='markdown file appended to the report (e.g. how the model was chosen)')
+    p.add_argument('--notes', action='append', default=[],
+                   help='markdown file appended to the report (repeatable: how the model was chosen, naturalness)')
     a = p.parse_args(argv)
     torch.set_num_threads(1)
     t0 = time.time()
@@ -266,13 +272,13 @@ def main(argv=None):
         notes.append(f'- `{a.cli}` not found: network rows ran in PyTorch (rollout.py), not the C++ path.')
     with tempfile.TemporaryDirectory() as work:
         if use_cli:
-            table.append(('deixis default (C++)', summarize(errors_from_outputs(
+            table.append((f'{a.label} (C++)', summarize(errors_from_outputs(
                 cases, cli_outputs(a.cli, a.weights, cases, work, 'shipped')), people)))
         elif a.moe_pt:
-            table.append(('deixis default (PyTorch)', summarize(errors_from_outputs(
+            table.append((f'{a.label} (PyTorch)', summarize(errors_from_outputs(
                 cases, torch_outputs(a.moe_pt, 'moe', cases)), people)))
         if a.moe_pt and use_cli:
-            table.append(('deixis default (PyTorch rollout, cross-check)', summarize(
+            table.append((f'{a.label} (PyTorch rollout, cross-check)', summarize(
                 errors_from_outputs(cases, torch_outputs(a.moe_pt, 'moe', cases)), people)))
         if os.path.exists(a.official):
             if use_cli:
@@ -287,9 +293,17 @@ def main(argv=None):
                     cases, torch_outputs(a.official, 'moe', cases)), people)))
         else:
             notes.append(f'- {a.official} absent: no official-checkpoint row.')
-        if a.mlp:
-            table.append(('MLP baseline (PyTorch)', summarize(errors_from_outputs(
-                cases, torch_outputs(a.mlp, 'mlp', cases)), people)))
+        for spec in a.extra_weights:
+            label, path = spec.split('=', 1)
+            if use_cli:
+                table.append((f'{label} (C++)', summarize(errors_from_outputs(
+                    cases, cli_outputs(a.cli, path, cases, work, label)), people)))
+        for label, path, kind in (('MLP baseline (PyTorch)', a.mlp, 'mlp'),
+                                  ('MoE, pos-rot input (PyTorch)', a.moe_posrot, 'moe'),
+                                  ('MLP, pos-rot input (PyTorch)', a.mlp_posrot, 'mlp')):
+            if path:
+                table.append((label, summarize(errors_from_outputs(
+                    cases, torch_outputs(path, kind, cases)), people)))
     table.append(("copy the user's motion", summarize(baseline_errors(cases, 'copy'), people)))
     table.append(('aim the straight arm at the target', summarize(baseline_errors(cases, 'aim'), people)))
     counts = summarize(baseline_errors(cases, 'copy'), people)
@@ -315,8 +329,8 @@ def main(argv=None):
         "'aim' holds the straight arm from the shoulder (weights/training/body.py) toward the "
         "avatar's target with the head upright. The MLP baseline is the same size without "
         'experts or gating (section 5.1.1), trained with the same command and budget.\n')
-    if a.notes:
-        with open(a.notes) as f:
+    for path in a.notes:
+        with open(path) as f:
             text += '\n' + f.read()
     tmp = a.out + '.tmp'
     with open(tmp, 'w') as f:
