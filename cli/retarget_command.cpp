@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
 #include "../ik/bvh_writer.hpp"
 #include "../ik/skeleton_json.hpp"
 #include "../io/file_io.hpp"
@@ -91,9 +93,10 @@ bool parse_height(const std::string& text, float& out) {
   return true;
 }
 
-/// The most of a session --html inlines: the report carries the session, the
-/// output CSV and the BVH (README.md, "deixis retarget").
-constexpr std::size_t kMaxReportSessionBytes = std::size_t(32) << 20;
+/// The most of a session --html inlines. The report holds the session, the
+/// output CSV and the BVH in memory and builds the page there: about 22x the
+/// session's size at its peak (README.md, "deixis retarget"), 180 MB here.
+constexpr std::size_t kMaxReportSessionBytes = std::size_t(8) << 20;
 
 // The HTML report's text: the viewer with the session, the output and the BVH inlined.
 deixis::Result<std::string> report_text(const std::string& html_path, const std::string& session_path,
@@ -241,6 +244,16 @@ int run_retarget(int argc, char** argv) {
     if (!bvh_path.empty()) outputs.push_back({"--bvh", bvh_path});
     if (!html_path.empty()) outputs.push_back({"--html", html_path});
     if (const deixis::Status s = deixis::cli::check_outputs(inputs, outputs); !s) return fail(s.message());
+  }
+
+  if (!html_path.empty() && session_path != "-") {
+    // Refused before any work; from standard input the limit is met while reading.
+    struct stat st {};
+    if (::stat(session_path.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+        static_cast<unsigned long long>(st.st_size) > kMaxReportSessionBytes)
+      return fail("--html: the session " + session_path + " has " + std::to_string(st.st_size) +
+                  " bytes; the report inlines it and takes at most " + std::to_string(kMaxReportSessionBytes) +
+                  " (8 MiB, about 43,000 rows): leave out --html, or split the session");
   }
 
   deixis::Result<std::shared_ptr<const deixis::ModelWeights>> model;

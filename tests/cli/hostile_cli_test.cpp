@@ -222,6 +222,15 @@ TEST_CASE("a failed run changes nothing an earlier run wrote", "[cli][hostile]")
   expect_refused_unchanged(dir, "--out out.csv --bvh missing/out.bvh in.csv", "missing/out.bvh: its folder missing");
 }
 
+TEST_CASE("a session larger than the HTML report takes is refused before any work", "[cli][hostile]") {
+  const std::string dir = dir_with_earlier_outputs("html-limit");
+  REQUIRE(std::system(("\"" + std::string(DEIXIS_MAKE_LONG_SESSION) + "\" 45000 \"" + dir + "/long.csv\"").c_str()) == 0);
+  expect_refused_unchanged(dir, "--out out.csv --bvh out.bvh --html out.html long.csv",
+                           "--html: the session long.csv has 8");
+  expect_refused_unchanged(dir, "--out out.csv --html out.html - < long.csv",
+                           "-: larger than 8388608 bytes, the most that can be kept for the report");
+}
+
 TEST_CASE("a symlink planted at a temporary name is never followed", "[cli][hostile]") {
   const std::string dir = scratch("planted");
   write_text(dir + "/in.csv", csv_text(session_cells()));
@@ -278,7 +287,7 @@ TEST_CASE("directories and FIFOs are refused as input and as output, without wai
   expect_refused_unchanged(dir, "in.csv", "cannot write to standard output: No space left on device", "> /dev/full");
 }
 
-TEST_CASE("--out - streams the same rows as --out FILE", "[cli][hostile]") {
+TEST_CASE("standard output (--out -) gets the same rows as --out FILE", "[cli][hostile]") {
   const std::string dir = scratch("stdout");
   write_text(dir + "/in.csv", csv_text(session_cells()));
   REQUIRE(run_shell(dir, "--out file.csv in.csv").status == 0);
