@@ -26,11 +26,11 @@ inline Status rig_from_bvh(const BvhFile& bvh, const std::string& name, Rig& out
     const BvhJoint& j = bvh.joints[i];
     if (j.parent >= static_cast<int>(i)) {
       out = Rig{};
-      return Status::error(name + ": joint '" + j.name + "' comes before its parent");
+      return Status::error(name + ": joint '" + printable(j.name) + "' comes before its parent");
     }
     if (out.find(j.name) >= 0) {
       out = Rig{};
-      return Status::error(name + ": two joints named '" + j.name + "'");
+      return Status::error(name + ": two joints named '" + printable(j.name) + "'");
     }
     out.names[i] = j.name;
     out.parent[i] = j.parent;
@@ -44,10 +44,9 @@ inline Status rig_from_bvh(const BvhFile& bvh, const std::string& name, Rig& out
 // Reads a BVH file (bvh_reader.hpp) and makes the rig.
 inline Status load_rig_bvh(const std::string& path, Rig& out) {
   BvhFile bvh;
-  std::string error;
-  if (!read_bvh(path, bvh, error)) {
+  if (Status read = read_bvh(path, bvh); !read) {
     out = Rig{};
-    return Status::error(error);
+    return read;
   }
   return rig_from_bvh(bvh, path, out);
 }

@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <string>
+
+#include "../io/printable_text.hpp"
 #include <vector>
 
 #include "../features/handedness.hpp"
@@ -138,26 +140,26 @@ inline bool build_skeleton(const SkeletonDesc& desc, const std::string& source, 
     const JointDesc& j = desc.joints[static_cast<size_t>(i)];
     if (j.name.empty()) return fail("joint #" + std::to_string(i) + " has no name");
     for (int k = 0; k < i; ++k)
-      if (desc.joints[static_cast<size_t>(k)].name == j.name) return fail("joint '" + j.name + "' is defined twice");
+      if (desc.joints[static_cast<size_t>(k)].name == j.name) return fail("joint '" + printable(j.name) + "' is defined twice");
   }
   for (int i = 0; i < n; ++i) {
     const JointDesc& j = desc.joints[static_cast<size_t>(i)];
     parent_of[i] = -1;
     if (j.parent.empty()) {
-      if (root >= 0) return fail("two root joints ('" + desc.joints[static_cast<size_t>(root)].name + "' and '" + j.name + "'); exactly one joint has no parent");
+      if (root >= 0) return fail("two root joints ('" + printable(desc.joints[static_cast<size_t>(root)].name) + "' and '" + printable(j.name) + "'); exactly one joint has no parent");
       root = i;
       continue;
     }
     for (int k = 0; k < n; ++k)
       if (desc.joints[static_cast<size_t>(k)].name == j.parent) parent_of[i] = k;
-    if (parent_of[i] < 0) return fail("joint '" + j.name + "': unknown parent '" + j.parent + "'");
-    if (parent_of[i] == i) return fail("joint '" + j.name + "' is its own parent (cycle)");
+    if (parent_of[i] < 0) return fail("joint '" + printable(j.name) + "': unknown parent '" + printable(j.parent) + "'");
+    if (parent_of[i] == i) return fail("joint '" + printable(j.name) + "' is its own parent (cycle)");
   }
   if (root < 0) return fail("no root joint (every joint has a parent, so the parents form a cycle)");
   for (int i = 0; i < n; ++i) {
     int steps = 0;
     for (int j = i; j >= 0; j = parent_of[j])
-      if (++steps > n) return fail("joint '" + desc.joints[static_cast<size_t>(i)].name + "' is on a parent cycle");
+      if (++steps > n) return fail("joint '" + printable(desc.joints[static_cast<size_t>(i)].name) + "' is on a parent cycle");
   }
 
   // Topological order, keeping file order among ready joints.
@@ -182,19 +184,19 @@ inline bool build_skeleton(const SkeletonDesc& desc, const std::string& source, 
     const JointDesc& j = desc.joints[static_cast<size_t>(sorted_to_file[s])];
     out.names[s] = j.name;
     out.parent[s] = parent_of[sorted_to_file[s]] < 0 ? -1 : file_to_sorted[parent_of[sorted_to_file[s]]];
-    if (!detail::finite3(j.offset)) return fail("joint '" + j.name + "': offset is not finite");
+    if (!detail::finite3(j.offset)) return fail("joint '" + printable(j.name) + "': offset is not finite");
     out.offset_parent[s] = j.offset;
     out.bone_length[s] = out.parent[s] < 0 ? 0.0f : j.offset.norm();
     if (out.parent[s] >= 0 && out.bone_length[s] < 1e-4f)
-      return fail("joint '" + j.name + "': zero-length bone from '" + j.parent + "' (offset shorter than 0.1 mm)");
+      return fail("joint '" + printable(j.name) + "': zero-length bone from '" + printable(j.parent) + "' (offset shorter than 0.1 mm)");
     if (out.parent[s] >= 0 && out.bone_length[s] > 10.0f)
-      return fail("joint '" + j.name + "': bone longer than 10 m (offsets are in metres)");
+      return fail("joint '" + printable(j.name) + "': bone longer than 10 m (offsets are in metres)");
     for (int a = 0; a < 3; ++a) {
       const float lo = j.limit_min_deg[a];
       const float hi = j.limit_max_deg[a];
       const char* axis = a == 0 ? "x" : (a == 1 ? "y" : "z");
       if (!std::isfinite(lo) || !std::isfinite(hi) || lo < -180.0f || hi > 180.0f || lo > hi || lo > 0.0f || hi < 0.0f)
-        return fail("joint '" + j.name + "': limits out of range on " + axis + " (min " + std::to_string(lo) + ", max " +
+        return fail("joint '" + printable(j.name) + "': limits out of range on " + axis + " (min " + std::to_string(lo) + ", max " +
                     std::to_string(hi) + " degrees; need -180 <= min <= 0 <= max <= 180)");
     }
     out.limits[s].min_rad = j.limit_min_deg * (kPi / 180.0f);
@@ -243,17 +245,17 @@ inline bool build_skeleton(const SkeletonDesc& desc, const std::string& source, 
   out.head = out.find(desc.head);
   out.wrist = out.find(desc.wrist);
   out.tip = out.find(desc.tip);
-  if (out.head < 0) return fail("effector 'head': joint '" + desc.head + "' is not in the file");
-  if (out.wrist < 0) return fail("effector 'wrist': joint '" + desc.wrist + "' is not in the file");
-  if (out.tip < 0) return fail("effector 'tip': joint '" + desc.tip + "' is not in the file");
-  if (out.is_leaf(out.head)) return fail("effector 'head' ('" + desc.head + "') needs a child (e.g. a head-top end site) to carry its rotation");
-  if (out.is_leaf(out.wrist)) return fail("effector 'wrist' ('" + desc.wrist + "') needs a child (the finger)");
+  if (out.head < 0) return fail("effector 'head': joint '" + printable(desc.head) + "' is not in the file");
+  if (out.wrist < 0) return fail("effector 'wrist': joint '" + printable(desc.wrist) + "' is not in the file");
+  if (out.tip < 0) return fail("effector 'tip': joint '" + printable(desc.tip) + "' is not in the file");
+  if (out.is_leaf(out.head)) return fail("effector 'head' ('" + printable(desc.head) + "') needs a child (e.g. a head-top end site) to carry its rotation");
+  if (out.is_leaf(out.wrist)) return fail("effector 'wrist' ('" + printable(desc.wrist) + "') needs a child (the finger)");
   Chain to_head, to_wrist, to_tip;
   if (!detail::path_from_root(out, out.head, to_head) || !detail::path_from_root(out, out.wrist, to_wrist) ||
       !detail::path_from_root(out, out.tip, to_tip))
     return fail("a chain from the root to an effector has more than " + std::to_string(kMaxChain) + " joints");
   if (!detail::sub_chain(to_tip, out.wrist, out.finger) || out.finger.size < 2)
-    return fail("effector 'tip' ('" + desc.tip + "') is not a descendant of the wrist ('" + desc.wrist + "')");
+    return fail("effector 'tip' ('" + printable(desc.tip) + "') is not a descendant of the wrist ('" + printable(desc.wrist) + "')");
   int common = 0;
   while (common < to_head.size && common < to_wrist.size && to_head.joints[common] == to_wrist.joints[common]) ++common;
   out.sub_base = to_head.joints[common - 1];

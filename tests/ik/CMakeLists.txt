@@ -11,3 +11,20 @@ target_include_directories(ik_default_model_test PRIVATE ${PROJECT_SOURCE_DIR}/t
 deixis_add_test(ik_rig_map_test SOURCES test_rig_map.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp LIBS deixis::ik deixis::engine deixis::weights nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)
 target_include_directories(ik_rig_map_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(ik_rig_map_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+deixis_add_test(ik_hostile_input_test SOURCES test_hostile_input.cpp LIBS deixis::ik nlohmann_json::nlohmann_json)
+target_include_directories(ik_hostile_input_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+if(TARGET deixis)
+  target_compile_definitions(ik_hostile_input_test PRIVATE DEIXIS_CLI="$<TARGET_FILE:deixis>")
+  add_dependencies(ik_hostile_input_test deixis)
+endif()
+# Short libFuzzer runs (DEIXIS_FUZZ=ON with clang) from the committed seeds;
+# new inputs go to a scratch folder, never into the seeds.
+foreach(target ${DEIXIS_IK_FUZZ_TARGETS})
+  if(TARGET fuzz_${target})
+    set(scratch ${CMAKE_CURRENT_BINARY_DIR}/fuzz_scratch_${target})
+    file(MAKE_DIRECTORY ${scratch})
+    add_test(NAME fuzz_${target}_short
+             COMMAND fuzz_${target} -runs=20000 -seed=1 -max_len=16384 ${scratch}
+                     ${PROJECT_SOURCE_DIR}/ik/fuzz/seeds/${target})
+  endif()
+endforeach()
