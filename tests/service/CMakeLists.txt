@@ -11,6 +11,7 @@ if(TARGET deixis::devices)
   deixis_add_test(service_device_source_test SOURCES device_source_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
                   LIBS deixis_service ${CMAKE_DL_LIBS} Threads::Threads)
   target_include_directories(service_device_source_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  add_dependencies(service_device_source_test deixis)
 endif()
 # The two-site cases, one ctest entry each (each well under a minute).
 add_test(NAME service_two_sites_lossless COMMAND service_two_sites_test "lossless*")

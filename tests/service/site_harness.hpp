@@ -251,4 +251,59 @@ inline float quat_distance(const Eigen::Quaternionf& a, const Eigen::Quaternionf
 
 inline std::string demo_session() { return std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-session.csv"; }
 
+/// Site A (the source under test) and site B (a still user, rendering A's
+/// avatar to `client`), with the proxy between them.
+struct TwoSites {
+  std::string dir;
+  FaultProxy proxy;
+  RenderClient client;
+  std::unique_ptr<Daemon> a, b;
+
+  void open(const std::string& tag, const std::string& source_a, const std::string& output_b,
+            const std::string& targets_a = "session") {
+    dir = temp_dir(tag);
+    proxy.open();
+    client.open();
+    const sockaddr_in la = free_loopback_port(), lb = free_loopback_port();
+    SiteSpec sa, sb;
+    sa.id = 1;
+    sa.name = "A";
+    sa.link = la;
+    sa.source = source_a;
+    sa.targets = targets_a;
+    sa.output = "{}";
+    sa.peers = {{2, proxy.b_face.local_address()}};
+    sb.id = 2;
+    sb.name = "B";
+    sb.link = lb;
+    // B's user stands still (a one-row session of its own): only A's avatar is under test.
+    write_text(dir + "/still.csv",
+               "time,head_px,head_py,head_pz,head_qx,head_qy,head_qz,head_qw,hand_px,hand_py,hand_pz,hand_qx,hand_qy,"
+               "hand_qz,hand_qw,tip_px,tip_py,tip_pz,user_target_x,user_target_y,user_target_z,avatar_target_x,"
+               "avatar_target_y,avatar_target_z\n0,0,1.6,0,0,0,0,1,0.2,0.9,0.1,0,0,0,1,0.22,0.8,0.1,0,1.6,2,0,1.6,2\n");
+    sb.source = R"({"type":"replay","path":"still.csv","speed":1})";
+    sb.output = output_b.substr(0, output_b.size() - 1) + (output_b.size() > 2 ? "," : "") + R"("udp":")" +
+                address_text(client.socket.local_address()) + "\"}";
+    sb.peers = {{1, proxy.a_face.local_address()}};
+    const DaemonConfig ca = make_config(dir, sa), cb = make_config(dir, sb);
+    a = std::make_unique<Daemon>();
+    b = std::make_unique<Daemon>();
+    deixis::Status s = a->start(ca);
+    INFO(s.message());
+    REQUIRE(s);
+    s = b->start(cb);
+    INFO(s.message());
+    REQUIRE(s);
+    proxy.a = a->link().local_address();
+    proxy.b = b->link().local_address();
+  }
+  void turn() {
+    a->run_once(0.0);
+    proxy.pump(monotonic_s());
+    b->run_once(0.0);
+    proxy.pump(monotonic_s());
+    client.pump();
+  }
+};
+
 }  // namespace deixis::service::testing
