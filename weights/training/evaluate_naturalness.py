@@ -45,7 +45,7 @@ from metrics import aim_straight_tip
 from pairing import scaled
 from takes import STATES, completion_frames, read_take
 
-AE_EPOCHS = 60
+AE_EPOCHS = 20
 
 
 def log(msg):
@@ -136,19 +136,19 @@ def clips_of(motions):
     return np.concatenate(parts) if parts else np.zeros((0, N.CLIP_FRAMES, N.CHANNELS))
 
 
-def autoencoder(train_folder, test_cases, work):
+def autoencoder(train_folder, test_cases, work, epochs=AE_EPOCHS):
     """Trained (or resumed) autoencoder and its reconstruction errors, train and validation."""
     takes = [read_take(f) for f in sorted(glob.glob(os.path.join(train_folder, '*.csv')))]
     train = clips_of([N.motion_from_take(scaled(t, s)) for t in takes for s in (0.9, 1.0, 1.1)])
     val = clips_of([N.motion_from_take(c[1]) for c in test_cases])
     path = os.path.join(work, 'autoencoder.pt')
     state = torch.load(path) if os.path.exists(path) else None
-    if state is not None and state['epoch'] >= AE_EPOCHS:
+    if state is not None and state['epoch'] >= epochs:
         model = N.ClipAutoencoder()
         model.load_state_dict(state['model'])
     else:
         log(f'autoencoder: {len(train)} training clips ({len(takes)} takes x 3 scales), {len(val)} validation')
-        for epoch, model, opt in N.train_autoencoder(train, val, AE_EPOCHS, seed=1, log=log, state=state):
+        for epoch, model, opt in N.train_autoencoder(train, val, epochs, seed=1, log=log, state=state):
             tmp = path + '.tmp'
             torch.save({'model': model.state_dict(), 'opt': opt.state_dict(), 'epoch': epoch}, tmp)
             os.replace(tmp, path)
@@ -239,6 +239,7 @@ def main(argv=None):
     p.add_argument('--mlp', help='state dict of the MLP baseline (angle input)')
     p.add_argument('--moe-posrot', help='state dict of the pos-rot MoE (ablation)')
     p.add_argument('--mlp-posrot', help='state dict of the pos-rot MLP (ablation)')
+    p.add_argument('--ae-epochs', type=int, default=AE_EPOCHS)
     p.add_argument('--work', default=os.path.join(REPO, 'out', 'naturalness'))
     p.add_argument('--out', default=os.path.join(REPO, 'out', 'naturalness.md'))
     a = p.parse_args(argv)
@@ -248,7 +249,7 @@ def main(argv=None):
     cases = make_cases(a.takes)
     people = sorted({c[0] for c in cases})
     log(f'{len(cases)} test takes, people: {", ".join(people)}')
-    model, ae_errors, ae_counts = autoencoder(a.train_takes, cases, a.work)
+    model, ae_errors, ae_counts = autoencoder(a.train_takes, cases, a.work, a.ae_epochs)
 
     methods = []      # (label, motions per case)
     with tempfile.TemporaryDirectory() as tmp:
@@ -277,27 +278,29 @@ def main(argv=None):
     (tp, tr), (vp, vr) = ae_errors['train'], ae_errors['validation']
     lines += [
         f'Clip autoencoder (`naturalness.py`: two strided 1D convolutions, 21 channels -> 64 -> '
-        f'16 x 8 features): trained {AE_EPOCHS} epochs on {ae_counts[0]} clips of the 170 cm person '
+        f'16 x 8 steps; features: each channel\'s mean and spread over the steps, 32 numbers): trained {a.ae_epochs} epochs on {ae_counts[0]} clips of the 170 cm person '
         f'(scales 0.9, 1, 1.1), validated on {ae_counts[1]} clips of the test people. '
         f'Reconstruction error per frame: train {tp:.2f} cm / {tr:.2f} deg, validation {vp:.2f} cm / '
         f'{vr:.2f} deg (the paper: 1.24 cm / 2.16 deg and 5.25 cm / 10.56 deg).', '']
     header = '| Method | ' + ' | '.join(people) + ' |'
-    lines += [header, '|---|' + '---:|' * len(people)]
-    real_by_person, floor = {}, {}
+    lines += ['FMD between the avatar\'s motion on the odd-numbered test cases of a person and that '
+              'person\'s even-numbered takes; the floor row is the odd-numbered takes themselves (copying '
+              'the user gives exactly that row).', '', header, '|---|' + '---:|' * len(people)]
+    # Reference: the person's even-numbered takes; every method is scored on its avatar for
+    # the odd-numbered cases, and the floor is the odd-numbered takes themselves (the same
+    # number of clips on every row, so the rows compare).
+    reference, odd = {}, {}
     for person in people:
         idx = [i for i, c in enumerate(cases) if c[0] == person]
-        real = clips_of([user[i] for i in idx])
-        real_by_person[person] = N.features(model, real)
-        ev = clips_of([user[i] for k, i in enumerate(idx) if k % 2 == 0])
-        od = clips_of([user[i] for k, i in enumerate(idx) if k % 2 == 1])
-        floor[person] = N.fmd(N.features(model, ev), N.features(model, od))
-    lines.append('| ground truth: odd takes against even (floor) | '
-                 + ' | '.join(f'{floor[p]:.2f}' for p in people) + ' |')
+        reference[person] = N.features(model, clips_of([user[i] for k, i in enumerate(idx) if k % 2 == 0]))
+        odd[person] = [i for k, i in enumerate(idx) if k % 2 == 1]
+    lines.append('| ground truth: the odd takes themselves (floor) | '
+                 + ' | '.join(f'{N.fmd(reference[p], N.features(model, clips_of([user[i] for i in odd[p]]))):.2f}'
+                              for p in people) + ' |')
     for label, motions in methods:
-        row = []
-        for person in people:
-            gen = clips_of([m for m, c in zip(motions, cases) if c[0] == person])
-            row.append(N.fmd(real_by_person[person], N.features(model, gen)))
+        if label.startswith('copy'):
+            continue                     # the user's own takes: the floor row by construction
+        row = [N.fmd(reference[p], N.features(model, clips_of([motions[i] for i in odd[p]]))) for p in people]
         lines.append(f'| {label} | ' + ' | '.join(f'{v:.2f}' for v in row) + ' |')
     lines += ['', 'The paper\'s Table 3 (reference; their data, their autoencoder): MoE angle 5.27 / 6.29 / '
               '13.29, MLP angle 6.85 / 6.22 / 13.09, consumer-grade IK 30.23 / 32.85 / 21.64 at 161 / 172 / '

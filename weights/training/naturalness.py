@@ -5,9 +5,10 @@ avatar's) root frame: head position, head 6D, wrist position, wrist 6D and
 the index fingertip, 21 numbers (metres; 6D = forward and up columns, as the
 network's output). Clips are 30 frames with 15 of overlap. The autoencoder
 (two 1D convolutions down, two up) is trained to reconstruct clips of the
-170 cm person scaled by 0.9, 1 and 1.1; its encoder's output, flattened, is
-the feature vector, and the Fréchet Motion Distance is the Fréchet distance
+170 cm person scaled by 0.9, 1 and 1.1; its encoder's output (per channel,
+mean and spread over the clip) is the feature vector, and the Fréchet Motion Distance is the Fréchet distance
 of Gaussians fitted to two sets of feature vectors.
+
 """
 import numpy as np
 import scipy.linalg
@@ -73,9 +74,12 @@ class ClipAutoencoder(nn.Module):
         self.register_buffer('std', torch.ones(channels))
 
     def encode(self, clips):
-        """clips [B, 30, C] (metres, 6D) -> features [B, latent * 8]."""
+        """clips [B, 30, C] (metres, 6D) -> features [B, 2 * latent]: the encoder's 16 channels,
+        their mean and standard deviation over the clip's 8 time steps (a vector short enough
+        for its covariance to be estimated from a few hundred clips per person)."""
         x = ((clips - self.mean) / self.std).transpose(1, 2)
-        return self.encoder(x).flatten(1)
+        z = self.encoder(x)
+        return torch.cat([z.mean(-1), z.std(-1)], dim=1)
 
     def forward(self, clips):
         x = ((clips - self.mean) / self.std).transpose(1, 2)
@@ -95,14 +99,14 @@ def reconstruction_errors(clips, recon):
     return 100.0 * pos, float(np.mean(rot))
 
 
-def train_autoencoder(train_clips, val_clips, epochs, seed=1, log=print, state=None):
+def train_autoencoder(train_clips, val_clips, epochs, seed=1, log=print, state=None, batch=128):
     """Adam on the MSE of standardised channels; deterministic for a seed (one thread)."""
     torch.manual_seed(seed)
     model = ClipAutoencoder()
     flat = train_clips.reshape(-1, CHANNELS)
     model.mean.copy_(torch.from_numpy(flat.mean(0)).float())
     model.std.copy_(torch.from_numpy(flat.std(0) + 1e-3).float())
-    opt = torch.optim.Adam(model.parameters(), lr=1e-3)
+    opt = torch.optim.Adam(model.parameters(), lr=2e-3)
     start = 0
     if state is not None:
         model.load_state_dict(state['model'])
@@ -114,14 +118,14 @@ def train_autoencoder(train_clips, val_clips, epochs, seed=1, log=print, state=N
         model.train()
         order = rng.permutation(len(x))
         total = 0.0
-        for b in range(0, len(x), 64):
-            batch = x[order[b:b + 64]]
-            loss = (((model(batch) - batch) / model.std) ** 2).mean()
+        for b in range(0, len(x), batch):
+            clips = x[order[b:b + batch]]
+            loss = (((model(clips) - clips) / model.std) ** 2).mean()
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
-            total += loss.item() * len(batch)
-        if epoch % 10 == 9 or epoch == epochs - 1:
+            total += loss.item() * len(clips)
+        if epoch % 5 == 4 or epoch == epochs - 1:
             log(f'  autoencoder epoch {epoch + 1}/{epochs}: loss {total / len(x):.4f}')
         yield epoch + 1, model, opt
 

@@ -91,7 +91,7 @@ class Clips(unittest.TestCase):
         np.testing.assert_array_equal(runs[0], runs[1])
         err = np.abs(N.reconstruct(model, clips) - clips).mean()
         self.assertLess(err, 0.25 * np.abs(clips - clips.mean(0)).mean())
-        self.assertEqual(runs[0].shape, (64, 16 * 8))
+        self.assertEqual(runs[0].shape, (64, 2 * 16))
 
 
 if __name__ == '__main__':
