@@ -354,7 +354,9 @@ int run_replay(int argc, char** argv) {
   if (json) {
     nlohmann::json arr = nlohmann::json::array();
     for (const auto& d : s.devices) arr.push_back(to_json(d));
-    std::printf("%s\n", arr.dump(2).c_str());
+    // The readers refuse names that are not text; should one slip through, it
+    // is printed with U+FFFD rather than aborting on nlohmann's exception.
+    std::printf("%s\n", arr.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     return 0;
   }
   std::printf("%s: %zu records, %zu devices", path.c_str(), s.records, s.devices.size());

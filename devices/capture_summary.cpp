@@ -5,6 +5,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "../io/file_io.hpp"
 #include "gzip_file.hpp"
 #include "libsurvive_log.hpp"
 #include "raw_recording.hpp"
@@ -103,33 +104,49 @@ std::string describe_unknown(const std::vector<std::uint8_t>& bytes) {
 
 CaptureSummary summarise_capture(const std::string& path, bool keep_imu_samples) {
   CaptureSummary out;
-  GunzipResult file = read_maybe_gzip(path);
-  if (!file.error.empty()) {
-    out.error = file.error;
+  // Told apart by the first bytes, so that a pcap streams (never held whole)
+  // and a file that is none of the formats costs only its head.
+  GunzipResult head = read_head_maybe_gzip(path, 4096);
+  if (!head.error.empty()) {
+    out.error = head.error;
     return out;
   }
-  out.trailing_bytes = file.trailing_bytes;
-  const ByteView bytes{file.data.data(), file.data.size()};
+  const ByteView head_bytes{head.data.data(), head.data.size()};
+  const std::uint32_t magic = head_bytes.size >= 4 ? le32(head_bytes, 0) : 0;
+  const bool pcap = magic == 0xa1b2c3d4u || magic == 0xd4c3b2a1u || magic == 0xa1b23c4du || magic == 0x4d3cb2a1u ||
+                    magic == 0x0a0d0d0au;
+  const bool recording = head_bytes.size >= 8 && std::equal(head_bytes.data, head_bytes.data + 8, "DXHIDREC");
+  const std::string head_text(head.data.begin(), head.data.end());
+  if (!pcap && !recording && !looks_like_libsurvive_log(head_text)) {
+    out.error = path + " " + describe_unknown(head.data);
+    return out;
+  }
 
-  if (bytes.size >= 8 && std::equal(bytes.data, bytes.data + 8, "DXHIDREC")) {
-    RecordingHidDevice recording;
-    if (std::string e = recording.load_bytes(std::move(file.data)); !e.empty()) {
-      out.error = "'" + path + "': " + e;
+  if (!pcap) {
+    GunzipResult file = read_maybe_gzip(path);
+    if (!file.error.empty()) {
+      out.error = file.error;
       return out;
     }
-    DeviceSummary s;
-    s.vendor_id = recording.info().vendor_id;
-    s.product_id = recording.info().product_id;
-    out.records = recording.input_count();
-    out.devices.push_back(summarise_device(recording, s, keep_imu_samples));
-    return out;
-  }
-
-  const std::string text(reinterpret_cast<const char*>(bytes.data), bytes.size);
-  if (looks_like_libsurvive_log(text)) {
+    out.trailing_bytes = file.trailing_bytes;
+    if (recording) {
+      RecordingHidDevice rec;
+      if (std::string e = rec.load_bytes(std::move(file.data)); !e.empty()) {
+        out.error = path + ": " + e;
+        return out;
+      }
+      DeviceSummary s;
+      s.vendor_id = rec.info().vendor_id;
+      s.product_id = rec.info().product_id;
+      out.records = rec.input_count();
+      out.devices.push_back(summarise_device(rec, s, keep_imu_samples));
+      return out;
+    }
+    const std::string text(file.data.begin(), file.data.end());
+    file.data = {};
     LibsurviveLog log;
     if (std::string e = parse_libsurvive_log(text, log); !e.empty()) {
-      out.error = "'" + path + "': " + e;
+      out.error = path + ": " + e;
       return out;
     }
     // What libsurvive logged: configuration and light; these logs carry no IMU samples.
@@ -156,20 +173,14 @@ CaptureSummary summarise_capture(const std::string& path, bool keep_imu_samples)
   }
 
   std::string error;
-  const std::uint32_t magic = bytes.size >= 4 ? le32(bytes, 0) : 0;
-  if (magic != 0xa1b2c3d4u && magic != 0xd4c3b2a1u && magic != 0xa1b23c4du && magic != 0x4d3cb2a1u &&
-      magic != 0x0a0d0d0au) {
-    out.error = "'" + path + "' " + describe_unknown(file.data);
-    return out;
-  }
-  auto capture = UsbmonCapture::from_bytes(bytes, error);
+  auto capture = UsbmonCapture::load(path, error);
   if (!capture) {
-    out.error = "'" + path + "': " + error;
+    out.error = error;
     return out;
   }
-  std::ifstream usbdevs(path + ".usbdevs");
-  if (usbdevs) {
-    const std::string text((std::istreambuf_iterator<char>(usbdevs)), std::istreambuf_iterator<char>());
+  out.trailing_bytes = capture->trailing_bytes();
+  // The companion file is optional (1 MiB at most): without it devices have no vid/pid names.
+  if (std::string text; deixis::read_file(path + ".usbdevs", text, std::size_t(1) << 20)) {
     std::string bad;
     capture->apply_usbdevs(parse_usbdevs(text, &bad));
   }

@@ -1,6 +1,8 @@
 #include "../io/file_io.hpp"
 #include "glove.hpp"
 
+#include "../io/printable_text.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -50,7 +52,11 @@ bool parse_glove_frames(const std::string& text, GloveFile& out, std::string& er
         return false;
       }
       if (hand != "right" && hand != "left") {
-        error = "line " + std::to_string(line_no) + ": hand must be 'right' or 'left', not '" + hand + "'";
+        error = "line " + std::to_string(line_no) + ": hand must be 'right' or 'left', not '" + printable(hand) + "'";
+        return false;
+      }
+      if (std::string extra; h >> extra) {
+        error = "line " + std::to_string(line_no) + ": unexpected '" + printable(extra) + "' after the header";
         return false;
       }
       out.right_hand = hand == "right";

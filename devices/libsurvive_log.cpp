@@ -1,8 +1,11 @@
 #include "libsurvive_log.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+
+#include "../io/printable_text.hpp"
 
 namespace deixis::devices {
 
@@ -20,6 +23,13 @@ bool looks_like_libsurvive_log(const std::string& text) {
 
 std::string parse_libsurvive_log(const std::string& text, LibsurviveLog& out) {
   out = LibsurviveLog{};
+  // libsurvive ends every event with a newline: a last line without one was
+  // cut off (a copy or a recording stopped mid-write), and its numbers may be
+  // cut too. A cut exactly at a line end cannot be told from a complete log.
+  if (!text.empty() && text.back() != '\n') {
+    const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+    return "line " + std::to_string(lines) + ": the log ends in the middle of a line (truncated)";
+  }
   std::map<std::string, std::size_t> index;
   std::istringstream in(text);
   std::string line;
@@ -59,6 +69,10 @@ std::string parse_libsurvive_log(const std::string& text, LibsurviveLog& out) {
     }
     auto it = index.find(device);
     if (it == index.end()) {
+      // Codenames are ASCII words (WM0, T20, HMD); they are printed and written to JSON.
+      for (const char c : device)
+        if (c < 0x21 || c > 0x7e)
+          return "line " + std::to_string(out.lines) + ": device name '" + printable(device) + "' is not printable ASCII";
       it = index.emplace(device, out.devices.size()).first;
       LibsurviveDeviceLog fresh;
       fresh.codename = device;

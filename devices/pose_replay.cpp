@@ -84,30 +84,33 @@ Result<PoseReplay> replay_poses(const std::string& capture_path, const std::stri
     return out;
   }
   out.value.stations = stations.value;
-  GunzipResult file = read_maybe_gzip(capture_path);
-  if (!file.error.empty()) {
-    out.status = Status::error(file.error);
+  // A raw recording is held whole (kMaxHeldBytes); a pcap streams.
+  GunzipResult head = read_head_maybe_gzip(capture_path, 8);
+  if (!head.error.empty()) {
+    out.status = Status::error(head.error);
     return out;
   }
-  const ByteView bytes{file.data.data(), file.data.size()};
-  if (bytes.size >= 8 && std::equal(bytes.data, bytes.data + 8, "DXHIDREC")) {
+  if (head.data.size() >= 8 && std::equal(head.data.begin(), head.data.begin() + 8, "DXHIDREC")) {
+    GunzipResult file = read_maybe_gzip(capture_path);
+    if (!file.error.empty()) {
+      out.status = Status::error(file.error);
+      return out;
+    }
     RecordingHidDevice recording;
     if (std::string e = recording.load_bytes(std::move(file.data)); !e.empty()) {
-      out.status = Status::error("'" + capture_path + "': " + e);
+      out.status = Status::error(capture_path + ": " + e);
       return out;
     }
     track_device(recording, out.value.stations, settings, out.value);
     return out;
   }
   std::string error;
-  auto capture = UsbmonCapture::from_bytes(bytes, error);
+  auto capture = UsbmonCapture::load(capture_path, error);
   if (!capture) {
-    out.status = Status::error("'" + capture_path + "': " + error);
+    out.status = Status::error(error);
     return out;
   }
-  std::ifstream usbdevs(capture_path + ".usbdevs");
-  if (usbdevs) {
-    const std::string text((std::istreambuf_iterator<char>(usbdevs)), std::istreambuf_iterator<char>());
+  if (std::string text; deixis::read_file(capture_path + ".usbdevs", text, std::size_t(1) << 20)) {
     std::string bad;
     capture->apply_usbdevs(parse_usbdevs(text, &bad));
   }

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "../io/printable_text.hpp"
 #include "gzip_file.hpp"
 
 namespace deixis::devices {
@@ -23,6 +24,12 @@ std::string parse_raw_recording(ByteView f, RawRecordingHeader& h, const std::fu
   if (n > 255) return "serial length " + std::to_string(n) + " at byte 16 exceeds 255";
   if (18 + n > f.size) return "header truncated: serial of " + std::to_string(n) + " bytes at byte 18";
   h.serial.assign(reinterpret_cast<const char*>(f.data + 18), n);
+  // The serial is shown and written to JSON: text, or the file is refused.
+  if (const std::size_t bad = first_invalid_utf8(h.serial); bad != std::string::npos)
+    return "serial '" + printable(h.serial) + "' is not UTF-8 text (byte " + std::to_string(18 + bad) + ")";
+  for (std::size_t i = 0; i < n; ++i)
+    if (static_cast<unsigned char>(h.serial[i]) < 0x20 || h.serial[i] == 0x7f)
+      return "serial '" + printable(h.serial) + "' has a control byte (byte " + std::to_string(18 + i) + ")";
   std::size_t o = 18 + n;
   std::uint64_t last_time = 0;
   std::size_t index = 0;
@@ -56,6 +63,7 @@ RawRecordingWriter::~RawRecordingWriter() = default;  // an unclosed recording's
 std::string RawRecordingWriter::open(const std::string& path, const RawRecordingHeader& h) {
   if (file_.is_open()) return "recording already open";
   if (h.serial.size() > 255) return "serial longer than 255 bytes";
+  if (first_invalid_utf8(h.serial) != std::string::npos) return "serial '" + printable(h.serial) + "' is not UTF-8 text";
   path_ = path;
   if (const Status s = file_.open(path); !s) return s.message();
   std::uint8_t head[18];
@@ -96,7 +104,7 @@ std::string RecordingHidDevice::load(const std::string& path) {
   GunzipResult g = read_maybe_gzip(path);
   if (!g.error.empty()) return g.error;
   std::string e = load_bytes(std::move(g.data));
-  return e.empty() ? e : "'" + path + "': " + e;
+  return e.empty() ? e : path + ": " + e;
 }
 
 std::string RecordingHidDevice::load_bytes(std::vector<std::uint8_t> bytes) {

@@ -33,56 +33,46 @@ std::uint32_t read_u32(ByteView b, std::size_t o, bool swap) {
 
 }  // namespace
 
-PcapSummary parse_usbmon_pcap(ByteView f, const std::function<void(const UsbmonEvent&)>& sink) {
-  PcapSummary s;
-  if (f.size < 24) {
-    s.error = "file is " + std::to_string(f.size) + " bytes, shorter than a pcap header (24)";
-    return s;
-  }
-  const std::uint32_t magic = le32(f, 0);
-  bool swap = false, nanos = false;
-  switch (magic) {
-    case 0xa1b2c3d4u: break;
-    case 0xa1b23c4du: nanos = true; break;
-    case 0xd4c3b2a1u: swap = true; break;
-    case 0x4d3cb2a1u: swap = nanos = true; break;
-    case 0x0a0d0d0au: s.error = "pcapng files are not supported; save as pcap"; return s;
-    default: s.error = "not a pcap file (magic " + std::to_string(magic) + ")"; return s;
-  }
-  s.linktype = read_u32(f, 20, swap) & 0x0fffffffu;
-  std::size_t header_bytes = 0;
-  if (s.linktype == kLinktypeUsbLinuxMmapped) {
-    header_bytes = 64;
-  } else if (s.linktype == kLinktypeUsbLinux) {
-    header_bytes = 48;
-  } else {
-    s.error = "pcap linktype " + std::to_string(s.linktype) + " is not Linux usbmon (189 or 220)";
-    return s;
-  }
-  std::size_t o = 24;
-  while (o < f.size) {
-    if (o + 16 > f.size) {
-      s.error = "record " + std::to_string(s.records + 1) + ": truncated record header at byte " + std::to_string(o);
-      return s;
+std::size_t UsbmonPcapStream::consume(ByteView f) {
+  PcapSummary& s = summary_;
+  std::size_t o = 0;
+  if (!have_header_) {
+    if (f.size < 24) return 0;
+    const std::uint32_t magic = le32(f, 0);
+    switch (magic) {
+      case 0xa1b2c3d4u: break;
+      case 0xa1b23c4du: nanos_ = true; break;
+      case 0xd4c3b2a1u: swap_ = true; break;
+      case 0x4d3cb2a1u: swap_ = nanos_ = true; break;
+      case 0x0a0d0d0au: s.error = "pcapng files are not supported; save as pcap"; return 0;
+      default: s.error = "not a pcap file (magic " + std::to_string(magic) + ")"; return 0;
     }
-    const std::uint32_t ts_sec = read_u32(f, o, swap);
-    const std::uint32_t ts_frac = read_u32(f, o + 4, swap);
-    const std::uint32_t incl = read_u32(f, o + 8, swap);
+    s.linktype = read_u32(f, 20, swap_) & 0x0fffffffu;
+    if (s.linktype == kLinktypeUsbLinuxMmapped) {
+      header_bytes_ = 64;
+    } else if (s.linktype == kLinktypeUsbLinux) {
+      header_bytes_ = 48;
+    } else {
+      s.error = "pcap linktype " + std::to_string(s.linktype) + " is not Linux usbmon (189 or 220)";
+      return 0;
+    }
+    have_header_ = true;
+    o = 24;
+  }
+  while (f.size - o >= 16) {
+    const std::uint32_t ts_sec = read_u32(f, o, swap_);
+    const std::uint32_t ts_frac = read_u32(f, o + 4, swap_);
+    const std::uint32_t incl = read_u32(f, o + 8, swap_);
     if (incl > kMaxRecordBytes) {
-      s.error = "record " + std::to_string(s.records + 1) + " at byte " + std::to_string(o) + " claims " +
+      s.error = "record " + std::to_string(s.records + 1) + " at byte " + std::to_string(offset_ + o) + " claims " +
                 std::to_string(incl) + " bytes";
-      return s;
+      return o;
     }
-    o += 16;
-    if (o + incl > f.size) {
-      s.error = "record " + std::to_string(s.records + 1) + ": truncated at byte " + std::to_string(o) + " (" +
-                std::to_string(incl) + " bytes announced, " + std::to_string(f.size - o) + " left)";
-      return s;
-    }
-    const ByteView rec = f.sub(o, incl);
-    o += incl;
+    if (f.size - o - 16 < incl) break;  // the rest comes with the next piece
+    const ByteView rec = f.sub(o + 16, incl);
+    o += 16 + incl;
     ++s.records;
-    if (rec.size < header_bytes) continue;  // snapped too short to hold a usbmon header: skip
+    if (rec.size < header_bytes_) continue;  // snapped too short to hold a usbmon header: skip
     UsbmonEvent e;
     e.urb_id = le64(rec, 0);
     e.type = static_cast<char>(rec[8]);
@@ -95,12 +85,67 @@ PcapSummary parse_usbmon_pcap(ByteView f, const std::function<void(const UsbmonE
     e.urb_length = le32(rec, 32);
     const std::uint32_t captured = le32(rec, 36);
     for (std::size_t i = 0; i < 8; ++i) e.setup[i] = rec[40 + i];
-    e.time_us = static_cast<std::uint64_t>(ts_sec) * 1000000u + (nanos ? ts_frac / 1000u : ts_frac);
-    const std::size_t available = rec.size - header_bytes;
-    e.data = rec.sub(header_bytes, captured < available ? captured : available);
-    sink(e);
+    e.time_us = static_cast<std::uint64_t>(ts_sec) * 1000000u + (nanos_ ? ts_frac / 1000u : ts_frac);
+    const std::size_t available = rec.size - header_bytes_;
+    e.data = rec.sub(header_bytes_, captured < available ? captured : available);
+    sink_(e);
   }
-  return s;
+  return o;
+}
+
+bool UsbmonPcapStream::feed(ByteView piece) {
+  if (!summary_.error.empty()) return false;
+  std::size_t used = 0;
+  // A header or record begun in the previous piece: complete it first.
+  while (!pending_.empty()) {
+    std::size_t need = have_header_ ? 16 : 24;
+    if (have_header_ && pending_.size() >= 16) {
+      const std::uint32_t incl = read_u32(ByteView{pending_.data(), pending_.size()}, 8, swap_);
+      need = incl > kMaxRecordBytes ? 16 : 16 + incl;  // consume() reports a claim past the limit
+    }
+    if (pending_.size() < need) {
+      const std::size_t take = std::min(need - pending_.size(), piece.size - used);
+      pending_.insert(pending_.end(), piece.data + used, piece.data + used + take);
+      used += take;
+      if (pending_.size() < need) return true;  // the piece ran out
+      if (have_header_ && need == 16) continue;  // the record header is whole: its length is known now
+    }
+    const std::size_t done = consume(ByteView{pending_.data(), pending_.size()});
+    if (!summary_.error.empty()) return false;
+    offset_ += done;
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(done));
+  }
+  const ByteView rest = piece.sub(used, piece.size - used);
+  const std::size_t done = consume(rest);
+  if (!summary_.error.empty()) return false;
+  offset_ += done;
+  pending_.assign(rest.data + done, rest.data + rest.size);
+  return true;
+}
+
+const PcapSummary& UsbmonPcapStream::finish() {
+  if (!summary_.error.empty()) return summary_;
+  if (!have_header_) {
+    summary_.error = "file is " + std::to_string(pending_.size()) + " bytes, shorter than a pcap header (24)";
+  } else if (!pending_.empty()) {
+    if (pending_.size() < 16) {
+      summary_.error = "record " + std::to_string(summary_.records + 1) + ": truncated record header at byte " +
+                       std::to_string(offset_);
+    } else {
+      const std::uint32_t incl = read_u32(ByteView{pending_.data(), pending_.size()}, 8, swap_);
+      summary_.error = "record " + std::to_string(summary_.records + 1) + ": truncated at byte " +
+                       std::to_string(offset_ + 16) + " (" + std::to_string(incl) + " bytes announced, " +
+                       std::to_string(pending_.size() - 16) + " left)";
+    }
+  }
+  pending_.clear();
+  return summary_;
+}
+
+PcapSummary parse_usbmon_pcap(ByteView f, const std::function<void(const UsbmonEvent&)>& sink) {
+  UsbmonPcapStream stream(sink);
+  stream.feed(f);
+  return stream.finish();
 }
 
 std::vector<UsbdevsEntry> parse_usbdevs(const std::string& text, std::string* error) {
@@ -126,22 +171,29 @@ std::vector<UsbdevsEntry> parse_usbdevs(const std::string& text, std::string* er
   return out;
 }
 
-std::unique_ptr<UsbmonCapture> UsbmonCapture::load(const std::string& path, std::string& error) {
-  GunzipResult g = read_maybe_gzip(path);
-  if (!g.error.empty()) {
-    error = g.error;
-    return nullptr;
-  }
-  auto cap = from_bytes(ByteView{g.data.data(), g.data.size()}, error);
-  if (!cap) {
-    error = "'" + path + "': " + error;
-    return nullptr;
-  }
+std::unique_ptr<UsbmonCapture> UsbmonCapture::load(const std::string& path, std::string& error, std::size_t max_bytes) {
+  GunzipResult g;
+  auto cap = build(
+      [&](const EventSink& sink) {
+        UsbmonPcapStream stream(sink);
+        g = stream_maybe_gzip(path, max_bytes, [&](ByteView piece) { return stream.feed(piece); });
+        PcapSummary s = g.error.empty() ? stream.finish() : stream.summary();
+        if (!g.error.empty() && s.error.empty()) s.error = g.error;  // already names the path
+        else if (!s.error.empty()) s.error = path + ": " + s.error;
+        return s;
+      },
+      error);
+  if (!cap) return nullptr;
   cap->trailing_bytes_ = g.trailing_bytes;
   return cap;
 }
 
 std::unique_ptr<UsbmonCapture> UsbmonCapture::from_bytes(ByteView bytes, std::string& error) {
+  return build([&](const EventSink& sink) { return parse_usbmon_pcap(bytes, sink); }, error);
+}
+
+std::unique_ptr<UsbmonCapture> UsbmonCapture::build(const std::function<PcapSummary(const EventSink&)>& walk,
+                                                    std::string& error) {
   auto cap = std::make_unique<UsbmonCapture>();
   std::unordered_map<std::uint32_t, std::size_t> index;  // bus << 8 | devnum -> devices_ slot
   std::unordered_map<std::uint64_t, std::array<std::uint8_t, 8>> pending_setup;
@@ -160,7 +212,7 @@ std::unique_ptr<UsbmonCapture> UsbmonCapture::from_bytes(ByteView bytes, std::st
     return cap->devices_[it->second];
   };
 
-  const PcapSummary s = parse_usbmon_pcap(bytes, [&](const UsbmonEvent& e) {
+  const PcapSummary s = walk([&](const UsbmonEvent& e) {
     CapturedDevice& d = device_for(e);
     if (e.xfer_type == 1 && e.type == 'C' && (e.endpoint & 0x80)) {
       if (e.status != 0) {

@@ -44,6 +44,29 @@ struct PcapSummary {
 /// Walks a (decompressed) pcap buffer, calling `sink` for each usbmon record.
 PcapSummary parse_usbmon_pcap(ByteView file, const std::function<void(const UsbmonEvent&)>& sink);
 
+/// The same walk over a pcap that arrives in pieces (a gzip stream): it keeps
+/// at most one record (1 MiB) besides what the sink keeps, so memory does not
+/// grow with the file. Errors name the record and the byte offset in the
+/// decompressed stream. `sink`'s event borrows from the stream's buffer.
+class UsbmonPcapStream {
+ public:
+  explicit UsbmonPcapStream(std::function<void(const UsbmonEvent&)> sink) : sink_(std::move(sink)) {}
+  /// Returns false once the stream is known to be bad (see summary().error).
+  bool feed(ByteView piece);
+  /// Ends the stream: a record cut short is reported. Returns the summary.
+  const PcapSummary& finish();
+  const PcapSummary& summary() const { return summary_; }
+
+ private:
+  std::size_t consume(ByteView bytes);  // whole records (and the header) from the front; bytes used
+  std::function<void(const UsbmonEvent&)> sink_;
+  PcapSummary summary_;
+  std::vector<std::uint8_t> pending_;  ///< a partial header or record from the previous piece
+  std::size_t offset_ = 0;             ///< stream offset of the first byte not yet consumed
+  bool have_header_ = false, swap_ = false, nanos_ = false;
+  std::size_t header_bytes_ = 0;
+};
+
 /// A line of a `.usbdevs` file: "vid pid bus devnum name", decimal.
 struct UsbdevsEntry {
   std::uint16_t vendor_id = 0, product_id = 0, bus = 0;
@@ -77,9 +100,11 @@ struct CapturedDevice {
 
 class UsbmonCapture {
  public:
-  /// Loads and splits a capture file (gzipped or not). Returns nullptr and
-  /// sets `error` when the file cannot be read or is not a usbmon pcap.
-  static std::unique_ptr<UsbmonCapture> load(const std::string& path, std::string& error);
+  /// Loads and splits a capture file (gzipped or not), streaming: at most
+  /// `max_bytes` decompressed (kMaxStreamedBytes), never all of it held. Returns nullptr
+  /// and sets `error` when the file cannot be read or is not a usbmon pcap.
+  static std::unique_ptr<UsbmonCapture> load(const std::string& path, std::string& error,
+                                             std::size_t max_bytes = std::size_t{4} << 30);
   /// Same from bytes already in memory (used by the fuzzer and tests).
   static std::unique_ptr<UsbmonCapture> from_bytes(ByteView bytes, std::string& error);
 
@@ -93,6 +118,9 @@ class UsbmonCapture {
   std::size_t trailing_bytes() const { return trailing_bytes_; }
 
  private:
+  using EventSink = std::function<void(const UsbmonEvent&)>;
+  // Splits the events `walk` delivers to its sink into devices.
+  static std::unique_ptr<UsbmonCapture> build(const std::function<PcapSummary(const EventSink&)>& walk, std::string& error);
   std::vector<CapturedDevice> devices_;
   std::size_t records_ = 0;
   std::size_t trailing_bytes_ = 0;

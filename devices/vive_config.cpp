@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include <nlohmann/json.hpp>
+
+#include "../io/json_text.hpp"
 #include <zlib.h>
 
 namespace deixis::devices {
@@ -101,8 +103,12 @@ std::optional<ViveConfig> parse_config_json(const std::string& text, std::string
     if (error) *error = why;
     return std::optional<ViveConfig>{};
   };
-  json j = json::parse(text, nullptr, false);
-  if (j.is_discarded()) return fail("configuration is not valid JSON");
+  // Strict JSON (io/json_text.hpp): no duplicate keys, at most 16 levels (the format has 4).
+  json j;
+  JsonLimits limits;
+  limits.max_depth = 16;
+  limits.max_bytes = std::size_t(1) << 20;
+  if (const Status parsed = parse_json_text(text, "configuration", j, limits); !parsed) return fail(parsed.message());
   if (!j.is_object()) return fail("configuration JSON is not an object");
 
   ViveConfig c;
@@ -110,8 +116,13 @@ std::optional<ViveConfig> parse_config_json(const std::string& text, std::string
   if (c.model_number.empty()) c.model_number = string_or_empty(j, "model_name");
   c.serial = string_or_empty(j, "device_serial_number");
   c.device_class = string_or_empty(j, "device_class");
-  if (auto it = j.find("device_vid"); it != j.end() && it->is_number_integer()) c.device_vid = it->get<int>();
-  if (auto it = j.find("device_pid"); it != j.end() && it->is_number_integer()) c.device_pid = it->get<int>();
+  // USB ids are 16 bits: compared as JSON numbers, so 2^32 + 0x28de is not read as 0x28de.
+  for (const auto& [key, field] : {std::pair<const char*, int*>{"device_vid", &c.device_vid}, {"device_pid", &c.device_pid}}) {
+    auto it = j.find(key);
+    if (it == j.end() || !it->is_number_integer()) continue;
+    if (!(*it >= 0 && *it <= 0xffff)) return fail(std::string(key) + " = " + printable(it->dump()) + " is not a 16-bit USB id");
+    *field = it->get<int>();
+  }
 
   auto lc = j.find("lighthouse_config");
   if (lc != j.end()) {
@@ -124,6 +135,7 @@ std::optional<ViveConfig> parse_config_json(const std::string& text, std::string
       if (!m->is_array()) return fail("lighthouse_config.channelMap is not a list");
       for (const auto& e : *m) {
         if (!e.is_number_integer()) return fail("lighthouse_config.channelMap holds a non-integer");
+        if (!(e >= 0 && e <= 255)) return fail("lighthouse_config.channelMap holds " + printable(e.dump()) + " (0 to 255)");
         c.channel_map.push_back(e.get<int>());
       }
     }

@@ -10,6 +10,8 @@ deixis_add_test(devices_realtime_test SOURCES realtime_test.cpp ${PROJECT_SOURCE
 deixis_add_test(devices_cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(devices_cli_test deixis)
 deixis_add_test(devices_transport_test SOURCES transport_test.cpp LIBS deixis::devices ZLIB::ZLIB)
+deixis_add_test(devices_hostile_input_test SOURCES hostile_input_test.cpp LIBS deixis::devices ZLIB::ZLIB)
+add_dependencies(devices_hostile_input_test deixis)
 
 # Short libFuzzer runs (DEIXIS_FUZZ=ON with clang): 20000 inputs each from the
 # synthetic seeds; new inputs go to a scratch folder, never into the seeds.
