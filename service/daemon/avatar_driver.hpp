@@ -37,6 +37,7 @@ class AvatarDriver {
     s.avatar_height_m = setup.avatar_height_m;
     s.user_hand = setup.retarget.user_hand;
     s.mode = setup.retarget.mode;
+    s.transition_frames = setup.retarget.target_transition.transition_frames;
     s.calibrate_user_root = false;
     s.user_root.position = setup.retarget.user_root_world.origin_world;
     s.user_root.yaw_deg = setup.retarget.user_root_world.yaw * kDeg;

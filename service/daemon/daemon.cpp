@@ -171,6 +171,8 @@ RetargeterConfig Daemon::retarget_config(const RootFrame& avatar_root) const {
   rc.avatar_scale = scale_from_height(config_.user.avatar_height_m);
   rc.mode = config_.user.mode;
   rc.user_hand = config_.user.hand;
+  // Inferred targets arrive after the motion starts; a glide would delay them further (as deixis retarget).
+  if (config_.targets == TargetSource::inferred) rc.target_transition.transition_frames = 0;
   return rc;
 }
 
@@ -501,15 +503,16 @@ void Daemon::on_packet(int peer, std::uint8_t channel, const std::uint8_t* data,
   }
 }
 
-void Daemon::avatar_targets(int peer, const TrackingSample_world& user, Eigen::Vector3f& user_target,
-                            Eigen::Vector3f& avatar_target) noexcept {
+void Daemon::avatar_targets(int peer, const TrackingSample_world& user, double source_time_s,
+                            Eigen::Vector3f& user_target, Eigen::Vector3f& avatar_target) noexcept {
   Peer& p = peers_[std::size_t(peer)];
   const RootFrame& ar = p.driver_avatar_root;
   if (config_.targets == TargetSource::inferred && p.inference_ready) {
     Pose head;
     head.position = user.head_position;
     head.rotation = user.head_rotation;
-    const scene::InferredTarget& t = p.inference.update(monotonic_s(), head, user.fingertip_position);
+    // On the source's clock, as `deixis retarget` infers: a replay at any speed infers as recorded.
+    const scene::InferredTarget& t = p.inference.update(source_time_s, head, user.fingertip_position);
     user_target = t.user_target_world;
     avatar_target = t.avatar_target_world;
     return;
@@ -557,7 +560,7 @@ void Daemon::process_sample(const TrackingSample_world& user, double source_time
       ut = *session_user_target;
       at = *session_avatar_target;
     } else {
-      avatar_targets(int(i), user, ut, at);
+      avatar_targets(int(i), user, source_time_s, ut, at);
     }
     AvatarFrame f;
     if (!p.driver.step(source_time_s, user, ut, at, f)) continue;  // refused, or no network frame due yet

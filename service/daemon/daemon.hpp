@@ -108,7 +108,7 @@ class Daemon : public LinkHandler {
   bool all_drivers_ready() const noexcept;
   void rebuild_pollfds();
   RetargeterConfig retarget_config(const RootFrame& avatar_root) const;
-  void avatar_targets(int peer, const TrackingSample_world& user, Eigen::Vector3f& user_target,
+  void avatar_targets(int peer, const TrackingSample_world& user, double source_time_s, Eigen::Vector3f& user_target,
                       Eigen::Vector3f& avatar_target) noexcept;
 
   DaemonConfig config_;

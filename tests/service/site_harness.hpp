@@ -155,12 +155,14 @@ struct SiteSpec {
   std::string source;            ///< a "source" JSON object
   std::string targets = "session";
   std::string output;            ///< an "output" JSON object
+  std::string room_text;         ///< the room file's text; empty: room_json(name, placement)
+  std::string user = "";         ///< a "user" JSON object, or empty for the defaults
   std::vector<std::pair<std::uint32_t, sockaddr_in>> peers;  ///< site, the address to reach it at
 };
 
 inline DaemonConfig make_config(const std::string& dir, const SiteSpec& s) {
   write_text(dir + "/psk.hex", "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n");
-  write_text(dir + "/room-" + s.name + ".json", room_json("room " + s.name, s.placement));
+  write_text(dir + "/room-" + s.name + ".json", s.room_text.empty() ? room_json("room " + s.name, s.placement) : s.room_text);
   std::string peers;
   for (const auto& p : s.peers) {
     if (!peers.empty()) peers += ",";
@@ -170,7 +172,7 @@ inline DaemonConfig make_config(const std::string& dir, const SiteSpec& s) {
   const std::string text = R"({"format":"deixisd-config","version":1,"site":{"id":)" + std::to_string(s.id) +
                            R"(,"name":")" + s.name + R"("},"key_file":"psk.hex","link":{"listen":")" +
                            address_text(s.link) + R"(","peer_timeout_ms":5000,"peers":[)" + peers + R"(]},"room":"room-)" +
-                           s.name + R"(.json","avatar_placements":)" + s.avatar_placements + R"(,"targets":")" +
+                           s.name + R"(.json",)" + (s.user.empty() ? "" : R"("user":)" + s.user + ",") + R"("avatar_placements":)" + s.avatar_placements + R"(,"targets":")" +
                            s.targets + R"(","source":)" + s.source + R"(,"output":)" + s.output +
                            R"(,"metrics_log_s":0})";
   const std::string path = dir + "/site-" + s.name + ".json";
@@ -260,7 +262,8 @@ struct TwoSites {
   std::unique_ptr<Daemon> a, b;
 
   void open(const std::string& tag, const std::string& source_a, const std::string& output_b,
-            const std::string& targets_a = "session") {
+            const std::string& targets_a = "session", const std::string& room_a = "", const std::string& room_b = "",
+            const std::string& user_a = "") {
     dir = temp_dir(tag);
     proxy.open();
     client.open();
@@ -271,6 +274,8 @@ struct TwoSites {
     sa.link = la;
     sa.source = source_a;
     sa.targets = targets_a;
+    sa.room_text = room_a;
+    sa.user = user_a;
     sa.output = "{}";
     sa.peers = {{2, proxy.b_face.local_address()}};
     sb.id = 2;
@@ -285,6 +290,7 @@ struct TwoSites {
     sb.output = output_b.substr(0, output_b.size() - 1) + (output_b.size() > 2 ? "," : "") + R"("udp":")" +
                 address_text(client.socket.local_address()) + "\"}";
     sb.peers = {{1, proxy.a_face.local_address()}};
+    sb.room_text = room_b;
     const DaemonConfig ca = make_config(dir, sa), cb = make_config(dir, sb);
     a = std::make_unique<Daemon>();
     b = std::make_unique<Daemon>();

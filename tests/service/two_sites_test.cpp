@@ -7,6 +7,8 @@
 // per-frame turns of both daemons allocate nothing.
 #include "site_harness.hpp"
 
+#include "io/file_io.hpp"
+
 #include <atomic>
 #include <fstream>
 
@@ -77,6 +79,25 @@ TEST_CASE("lossless: B's output equals offline deixis retarget, and the per-fram
   const LatencyHistogram& lat = t.b->metrics().latency;
   WARN("loopback, in-process, A's sample to B's receipt: p50 " << lat.quantile_us(0.5) << " us, p99 "
                                                                 << lat.quantile_us(0.99) << " us");
+}
+
+TEST_CASE("inferred targets: B's avatar equals deixis retarget inferring from the same rooms") {
+  // A's user in the demo's living room, B the demo's office; the targets are
+  // inferred from A's motion (the session's target columns are not used),
+  // on the session's clock, as `deixis retarget --infer-targets` does.
+  std::string user_room, avatar_room;
+  REQUIRE(deixis::read_file(std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-user-room.json", user_room));
+  REQUIRE(deixis::read_file(std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-avatar-room.json", avatar_room));
+  TwoSites t;
+  t.open("inferred", R"({"type":"replay","path":")" + demo_session() + R"(","speed":0})", R"({"rate_hz":0})", "inferred",
+         user_room, avatar_room, R"({"root":{"position":[0,1.6,0],"yaw_deg":0}})");
+  const std::vector<OfflineFrame> offline =
+      offline_retarget(demo_session(), t.dir + "/offline.csv",
+                       "--infer-targets --user-room " + std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-user-room.json" +
+                           " --avatar-room " + std::string(DEIXIS_SOURCE_DIR) + "/examples/demo-avatar-room.json");
+  const double end = monotonic_s() + 40.0;
+  while (monotonic_s() < end && t.client.frames.size() < offline.size()) t.turn();
+  check_equals_offline(t.client.frames, offline, 1e-5f);
 }
 
 TEST_CASE("a flood of 100000 garbage, replayed and wrongly keyed datagrams is counted and never acted on") {
