@@ -9,6 +9,7 @@
 // patch bytes already written (the BVH's frame count) and separates
 // finishing from renaming, so that no output is renamed before all are
 // known to be complete. Standard output ("-") is written as the rows come.
+// An interrupted run removes its temporaries (remove_temporaries_on_signals).
 //
 // check_outputs() refuses, before anything is read or written, an output
 // that is an input or another output (device and inode; for a file not yet
@@ -16,8 +17,10 @@
 // special file.
 #include <cerrno>
 #include <climits>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -29,6 +32,49 @@
 #include "../io/status.hpp"
 
 namespace deixis::cli {
+
+namespace detail {
+// The temporaries now open, for the signal handler: fixed storage, so that
+// the handler only reads memory and calls unlink (async-signal-safe).
+inline constexpr int kMaxTemporaries = 8;
+struct TemporaryNames {
+  char path[kMaxTemporaries][4096];
+  volatile sig_atomic_t used[kMaxTemporaries];
+};
+inline TemporaryNames& temporary_names() {
+  static TemporaryNames names{};
+  return names;
+}
+inline int remember_temporary(const std::string& path) noexcept {
+  TemporaryNames& t = temporary_names();
+  if (path.size() >= sizeof t.path[0]) return -1;
+  for (int k = 0; k < kMaxTemporaries; ++k)
+    if (!t.used[k]) {
+      std::memcpy(t.path[k], path.c_str(), path.size() + 1);
+      t.used[k] = 1;
+      return k;
+    }
+  return -1;
+}
+inline void forget_temporary(int slot) noexcept {
+  if (slot >= 0) temporary_names().used[slot] = 0;
+}
+inline void remove_temporaries_and_die(int sig) {
+  TemporaryNames& t = temporary_names();
+  for (int k = 0; k < kMaxTemporaries; ++k)
+    if (t.used[k]) ::unlink(t.path[k]);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+}  // namespace detail
+
+/// Makes an interrupted run (SIGINT, SIGTERM, SIGHUP) remove its
+/// temporaries before it dies, and a closed standard output (SIGPIPE) a
+/// write error (exit 2, temporaries removed) rather than a silent death.
+inline void remove_temporaries_on_signals() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::signal(sig, detail::remove_temporaries_and_die);
+  ::signal(SIGPIPE, SIG_IGN);
+}
 
 class OutputFile {
  public:
@@ -60,7 +106,10 @@ class OutputFile {
       std::snprintf(suffix, sizeof suffix, ".%ld-%d.partial", static_cast<long>(::getpid()), counter++);
       tmp_ = path + suffix;
       fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-      if (fd_ >= 0) return Status::ok();
+      if (fd_ >= 0) {
+        slot_ = detail::remember_temporary(tmp_);
+        return Status::ok();
+      }
       if (errno != EEXIST) {
         const int e = errno;
         tmp_.clear();
@@ -72,6 +121,7 @@ class OutputFile {
   }
 
   bool is_stdout() const noexcept { return path_ == "-"; }
+  bool failed() const noexcept { return !error_.empty(); }  ///< a write failed (finish() says why)
   const std::string& path() const noexcept { return path_; }
   std::uint64_t bytes() const noexcept { return bytes_; }  ///< written so far
 
@@ -129,6 +179,8 @@ class OutputFile {
     if (!finished_) return Status::error(path_ + ": not finished");
     if (::rename(tmp_.c_str(), path_.c_str()) != 0)
       return Status::error(path_ + ": cannot rename the finished file into place: " + errno_text(errno));
+    detail::forget_temporary(slot_);
+    slot_ = -1;
     tmp_.clear();
     finished_ = false;
     return Status::ok();
@@ -139,6 +191,8 @@ class OutputFile {
     if (fd_ > 1) ::close(fd_);
     fd_ = -1;
     if (!tmp_.empty()) ::unlink(tmp_.c_str());
+    detail::forget_temporary(slot_);
+    slot_ = -1;
     tmp_.clear();
     finished_ = false;
   }
@@ -167,6 +221,7 @@ class OutputFile {
   std::string buffer_;
   std::uint64_t bytes_ = 0;
   int fd_ = -1;
+  int slot_ = -1;  ///< in detail::temporary_names()
   bool finished_ = false;
 };
 

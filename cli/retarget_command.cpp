@@ -343,6 +343,7 @@ int run_retarget(int argc, char** argv) {
   const deixis::ik::Skeleton& solved = avatar.skeleton();
 
   // Every output goes to its temporary now; all are renamed at the very end.
+  deixis::cli::remove_temporaries_on_signals();
   // --html keeps copies of the CSV and the BVH for the report.
   std::string output_text, bvh_text;
   deixis::cli::OutputFile out, bvh, html;
@@ -438,6 +439,7 @@ int run_retarget(int argc, char** argv) {
     }
     line += "\n";
     out.write(line);
+    if (out.failed() || bvh.failed()) break;  // finish() below says why; no point in the rest
   } while (session.next(f));
   if (!session.status()) return fail(session.status().message());
 

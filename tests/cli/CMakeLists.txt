@@ -30,3 +30,7 @@ if(TARGET fuzz_session_csv)
   add_test(NAME fuzz_session_csv_short
            COMMAND fuzz_session_csv -runs=20000 -seed=1 -max_len=8192 ${scratch} ${PROJECT_SOURCE_DIR}/cli/fuzz/seeds)
 endif()
+add_executable(peak_rss peak_rss.cpp)
+target_link_libraries(peak_rss PRIVATE deixis_warnings)
+target_compile_definitions(cli_hostile_test PRIVATE DEIXIS_PEAK_RSS="$<TARGET_FILE:peak_rss>")
+add_dependencies(cli_hostile_test peak_rss)

@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include <charconv>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -231,6 +232,62 @@ TEST_CASE("a session larger than the HTML report takes is refused before any wor
                            "-: larger than 8388608 bytes, the most that can be kept for the report");
 }
 
+TEST_CASE("an interrupted run removes its temporaries and leaves earlier outputs as they were", "[cli][hostile]") {
+  const std::string dir = dir_with_earlier_outputs("interrupted");
+  const auto before = snapshot(dir);
+  // The session comes through a pipe held open, so the run is mid-way for sure when the signal comes.
+  int pipe_fds[2];
+  REQUIRE(::pipe(pipe_fds) == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::dup2(pipe_fds[0], 0);
+    ::close(pipe_fds[1]);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 2);
+    if (::chdir(dir.c_str()) != 0) ::_exit(100);
+    ::execl(DEIXIS_CLI, DEIXIS_CLI, "retarget", "--out", "out.csv", "--bvh", "out.bvh", "-", static_cast<char*>(nullptr));
+    ::_exit(101);
+  }
+  ::close(pipe_fds[0]);
+  const std::string text = csv_text(session_cells());
+  const std::size_t ten_rows = [&] {
+    std::size_t at = 0;
+    for (int k = 0; k < 11; ++k) at = text.find('\n', at) + 1;
+    return at;
+  }();
+  REQUIRE(::write(pipe_fds[1], text.data(), ten_rows) == static_cast<ssize_t>(ten_rows));
+  const auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path().string().find(".partial") != std::string::npos;
+    return n;
+  };
+  for (int k = 0; k < 2000 && temporaries() < 2; ++k) ::usleep(10000);
+  CHECK(temporaries() == 2);  // out.csv's and out.bvh's, mid-way
+  ::kill(pid, SIGTERM);
+  int raw = 0;
+  REQUIRE(::waitpid(pid, &raw, 0) == pid);
+  ::close(pipe_fds[1]);
+  CHECK(WIFSIGNALED(raw));
+  CHECK((WIFSIGNALED(raw) && WTERMSIG(raw) == SIGTERM));
+  CHECK(snapshot(dir) == before);
+}
+
+TEST_CASE("a closed standard output is a write error: exit 2, the reason, no file changed", "[cli][hostile]") {
+  const std::string dir = dir_with_earlier_outputs("closed-stdout");
+  const auto before = snapshot(dir);
+  // head exits after 100 bytes; the 300 kB of rows cannot fit the pipe after it.
+  const std::string cmd = "cd \"" + dir + "\" && { \"" + DEIXIS_CLI +
+                          "\" retarget --bvh out.bvh in.csv 2> ../closed-stdout.stderr; echo $? > ../closed-stdout.status; } "
+                          "| head -c 100 > /dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string err = read_text(dir + "/../closed-stdout.stderr");
+  INFO(err);
+  CHECK(read_text(dir + "/../closed-stdout.status") == "2\n");
+  CHECK(err.find("cannot write to standard output: Broken pipe") != std::string::npos);
+  CHECK(snapshot(dir) == before);
+}
+
 TEST_CASE("a symlink planted at a temporary name is never followed", "[cli][hostile]") {
   const std::string dir = scratch("planted");
   write_text(dir + "/in.csv", csv_text(session_cells()));
@@ -283,6 +340,10 @@ TEST_CASE("directories and FIFOs are refused as input and as output, without wai
   expect_refused_unchanged(dir, "--out x.csv --bvh fifo in.csv", "--bvh fifo: is a special file");
   expect_refused_unchanged(dir, "--out /dev/null in.csv", "--out /dev/null: is a special file");
   expect_refused_unchanged(dir, "--out x.csv --skeleton folder in.csv", "folder");
+  // The other inputs go through io/file_io.hpp's read_file: refused, never waited on (a hang would be status 124).
+  expect_refused_unchanged(dir, "--out x.csv --weights fifo in.csv", "fifo");
+  expect_refused_unchanged(dir, "--out x.csv --skeleton fifo in.csv", "fifo");
+  expect_refused_unchanged(dir, "--out x.csv --user-room fifo --avatar-room fifo in.csv", "fifo");
   // A write error says why.
   expect_refused_unchanged(dir, "in.csv", "cannot write to standard output: No space left on device", "> /dev/full");
 }
@@ -412,37 +473,27 @@ TEST_CASE("retarget streams: resident memory does not grow with the session", "[
   SUCCEED("skipped under AddressSanitizer (its shadow memory is not the program's)");
 #else
   const std::string dir = scratch("memory");
-  // The peak resident set of one run (the child's own, from wait4).
+  // The peak resident set of one run (peak_rss: wait4's figure, from a small parent).
   const auto peak_kib = [&](long rows) {
     const std::string in = dir + "/s" + std::to_string(rows) + ".csv";
     REQUIRE(std::system(("\"" + std::string(DEIXIS_MAKE_LONG_SESSION) + "\" " + std::to_string(rows) + " \"" + in +
                          "\"").c_str()) == 0);
-    const pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 2);
-      ::execl(DEIXIS_CLI, DEIXIS_CLI, "retarget", "--out", (in + ".out").c_str(), "--bvh", (in + ".bvh").c_str(),
-              in.c_str(), static_cast<char*>(nullptr));
-      ::_exit(101);
-    }
-    int raw = 0;
-    struct rusage use {};
-    REQUIRE(::wait4(pid, &raw, 0, &use) == pid);
-    REQUIRE(WIFEXITED(raw));
-    REQUIRE(WEXITSTATUS(raw) == 0);
+    const std::string cmd = "\"" + std::string(DEIXIS_PEAK_RSS) + "\" \"" + DEIXIS_CLI + "\" retarget --out \"" + in +
+                            ".out\" --bvh \"" + in + ".bvh\" \"" + in + "\" 2> /dev/null > \"" + in + ".rss\"";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    const long kib = std::atol(read_text(in + ".rss").c_str());
     // The run did the work: one output row and one BVH frame per session row.
     std::ifstream out(in + ".out");
     long lines = 0;
     for (std::string l; std::getline(out, l);) ++lines;
     CHECK(lines == rows + 1);
-    const std::string bvh = read_text(in + ".bvh");
-    CHECK(bvh.find("Frames: " + std::string(20 - std::to_string(rows).size(), ' ') + std::to_string(rows) + "\n") !=
-          std::string::npos);
-    fs::remove(in);
-    fs::remove(in + ".out");
-    fs::remove(in + ".bvh");
-    return static_cast<long>(use.ru_maxrss);
+    std::ifstream bvh(in + ".bvh");
+    bool counted = false;
+    for (std::string l; std::getline(bvh, l) && !counted;)
+      counted = l == "Frames: " + std::string(20 - std::to_string(rows).size(), ' ') + std::to_string(rows);
+    CHECK(counted);
+    for (const char* ext : {"", ".out", ".bvh", ".rss"}) fs::remove(in + ext);
+    return kib;
   };
   const long small = peak_kib(10000), large = peak_kib(100000);
   INFO("peak resident: " << small << " KiB for 10,000 rows, " << large << " KiB for 100,000 rows");
