@@ -32,8 +32,14 @@ set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/${DEIXIS_CROSS_TRIPLET}/pkgconfig:/usr/share
 set(ENV{PKG_CONFIG_PATH} "")
 
 # ctest and add_custom_command run the target's programs through QEMU's user
-# emulation (no binfmt_misc needed); -L is where it finds the arm64 loader.
+# emulation (no binfmt_misc needed); -L is where it finds the arm64 loader,
+# the cross compiler's. That loader must get the C library of its own build:
+# the :arm64 packages above bring another glibc build into
+# /lib/aarch64-linux-gnu, which the host's ld.so.cache lists first, and the
+# mismatched pair hangs in the first pthread_create. LD_LIBRARY_PATH (the
+# guest's, -E) puts the cross tree's libc and libstdc++ first.
 find_program(DEIXIS_QEMU_AARCH64 NAMES qemu-aarch64 qemu-aarch64-static)
 if(DEIXIS_QEMU_AARCH64)
-  set(CMAKE_CROSSCOMPILING_EMULATOR ${DEIXIS_QEMU_AARCH64} -L /usr/${DEIXIS_CROSS_TRIPLET})
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${DEIXIS_QEMU_AARCH64} -L /usr/${DEIXIS_CROSS_TRIPLET}
+      -E LD_LIBRARY_PATH=/usr/${DEIXIS_CROSS_TRIPLET}/lib)
 endif()

@@ -20,24 +20,35 @@ endif()
 
 # The C API's command-line checks (tests/capi) start their programs from sh,
 # and the kernel cannot start an aarch64 program (no binfmt_misc): here the
-# same scripts run each program through the emulator.
+# same scripts run each program through the emulator, by wrappers.
 if(TARGET capi_readme_example_c AND TARGET capi_c99_client AND NOT CMAKE_VERSION VERSION_LESS 3.20)
   set(emulator_shell "")
   foreach(piece IN LISTS CMAKE_CROSSCOMPILING_EMULATOR)
     string(APPEND emulator_shell "'${piece}' ")
   endforeach()
-  # run_against_cli.sh takes the CLI as one program: a wrapper.
-  file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/emulated/deixis
-       CONTENT "#!/bin/sh\nexec ${emulator_shell}'$<TARGET_FILE:deixis>' \"$@\"\n"
-       FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  # run_against_cli.sh takes the CLI and the client as one program each.
+  foreach(program deixis capi_c99_client)
+    file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/emulated/${program}
+         CONTENT "#!/bin/sh\nexec ${emulator_shell}'$<TARGET_FILE:${program}>' \"$@\"\n"
+         FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  endforeach()
+  set(emulated ${CMAKE_CURRENT_BINARY_DIR}/emulated)
   add_test(NAME aarch64_capi_readme_example_c
            COMMAND sh ${PROJECT_SOURCE_DIR}/tests/capi/expect_output.sh "avatar fingertip at "
                    ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:capi_readme_example_c>)
   add_test(NAME aarch64_capi_c99_equals_cli
-           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/capi/run_against_cli.sh ${CMAKE_CURRENT_BINARY_DIR}/emulated/deixis
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/capi/run_against_cli.sh ${emulated}/deixis
                    ${PROJECT_SOURCE_DIR}/examples/demo-session.csv ${CMAKE_CURRENT_BINARY_DIR}/capi-c99
-                   ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:capi_c99_client>)
-  set_tests_properties(aarch64_capi_readme_example_c aarch64_capi_c99_equals_cli PROPERTIES LABELS aarch64 TIMEOUT 300)
+                   ${emulated}/capi_c99_client)
+  # The settings of tests/capi's capi_c99_equals_cli_settings.
+  add_test(NAME aarch64_capi_c99_equals_cli_settings
+           COMMAND sh ${PROJECT_SOURCE_DIR}/tests/capi/run_against_cli.sh ${emulated}/deixis
+                   ${PROJECT_SOURCE_DIR}/examples/demo-session.csv ${CMAKE_CURRENT_BINARY_DIR}/capi-c99-settings
+                   ${emulated}/capi_c99_client
+                   --user-height 1.61 --avatar-height 1.79 --user-root 0.1,1.55,-0.2,10 --avatar-root 2,0.2,-1,90
+                   --handedness left --ik fabrik --mode pointing)
+  set_tests_properties(aarch64_capi_readme_example_c aarch64_capi_c99_equals_cli aarch64_capi_c99_equals_cli_settings
+                       PROPERTIES LABELS aarch64 TIMEOUT 300)
 endif()
 
 set(DEIXIS_HOST_CLI "" CACHE FILEPATH

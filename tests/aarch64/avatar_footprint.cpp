@@ -1,11 +1,14 @@
-// avatar_footprint [engine|engine+ik] [FRAMES]: what one avatar costs on the
-// architecture this is built for, in figures an emulator does not distort:
-// the size of the per-avatar objects, the heap one avatar's construction
-// takes (mallinfo2), the resident memory 100 more avatars add, and (with FRAMES > 0)
-// FRAMES frames of the demo session run, so that an instruction counter
-// around two runs (tests/aarch64/measure.sh: 0 and 570 frames) gives the
-// instructions of one frame. Not a test: it prints, and fails only when it
-// cannot run.
+// avatar_footprint [engine|engine+ik|window|window-plain] [FRAMES]: what one
+// avatar costs on the architecture this is built for, in figures an emulator
+// does not distort: the size of the per-avatar objects, the heap one
+// avatar's construction takes (mallinfo2), the resident memory 100 more
+// avatars add, and (with FRAMES > 0) FRAMES frames of the demo session run,
+// so that an instruction counter around two runs (tests/aarch64/measure.sh:
+// 0 and 570 frames) gives the instructions of one frame. `window` and
+// `window-plain` instead run FRAMES whole-window forwards on one avatar's
+// windows, through the dispatched kernels (forward_window) and through the
+// plain Eigen path (forward_window_plain). Not a test: it prints, and fails
+// only when it cannot run.
 #include <malloc.h>
 
 #include <cstdio>
@@ -15,6 +18,8 @@
 #include <vector>
 
 #include "cli/session_csv.hpp"
+#include "engine/kernels/dispatch.hpp"
+#include "engine/model.hpp"
 #include "engine/retargeter.hpp"
 #include "ik/default_skeleton.hpp"
 #include "ik/solver.hpp"
@@ -44,8 +49,9 @@ long resident_bytes() {
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "engine";
   const long frames_wanted = argc > 2 ? std::strtol(argv[2], nullptr, 10) : 0;
-  if ((mode != "engine" && mode != "engine+ik") || frames_wanted < 0) {
-    std::fprintf(stderr, "usage: avatar_footprint [engine|engine+ik] [FRAMES]\n");
+  const bool window_mode = mode == "window" || mode == "window-plain";
+  if ((mode != "engine" && mode != "engine+ik" && !window_mode) || frames_wanted < 0) {
+    std::fprintf(stderr, "usage: avatar_footprint [engine|engine+ik|window|window-plain] [FRAMES]\n");
     return 2;
   }
 
@@ -102,7 +108,20 @@ int main(int argc, char** argv) {
   job.warm_start = pose.get();
   job.output = pose.get();
   double checksum = 0.0;
-  for (long n = 0; n < frames_wanted; ++n) {
+  if (window_mode) {
+    // The windows of an avatar 30 frames in (the demo session's start).
+    const deixis::InputWindow user = more.front()->user_window(), avatar_window = more.front()->avatar_window();
+    auto scratch = std::make_unique<deixis::ForwardScratch>();
+    deixis::NetworkOutput y;
+    for (long n = 0; n < frames_wanted; ++n) {
+      if (mode == "window")
+        deixis::forward_window(*loaded.model, user, avatar_window, y, *scratch);
+      else
+        deixis::forward_window_plain(*loaded.model, user, avatar_window, y, *scratch);
+      checksum += double(y.sum());
+    }
+  }
+  for (long n = 0; !window_mode && n < frames_wanted; ++n) {
     const auto& f = session[static_cast<std::size_t>(n) % session.size()];
     avatar->step(f.user, f.user_target_world, f.avatar_target_world);
     if (mode == "engine+ik") {
@@ -126,6 +145,7 @@ int main(int argc, char** argv) {
   if (rss_before > 0 && rss_after > 0)
     std::printf("resident growth per avatar    %8ld bytes (100 avatars, each run for 30 frames)\n",
                 (rss_after - rss_before) / 100);
-  std::printf("frames run                    %8ld (%s; checksum %.6g)\n", frames_wanted, mode.c_str(), checksum);
+  std::printf("frames run                    %8ld (%s; kernels %s; checksum %.6g)\n", frames_wanted, mode.c_str(),
+              deixis::best_network_kernels().isa, checksum);
   return 0;
 }

@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 build="${1:-build-aarch64}"
 host_build="${2:-build}"
-qemu=(qemu-aarch64 -L /usr/aarch64-linux-gnu)
+qemu=(qemu-aarch64 -L /usr/aarch64-linux-gnu -E LD_LIBRARY_PATH=/usr/aarch64-linux-gnu/lib)  # as the toolchain file
 
 cmake --build "$build" --target avatar_footprint > /dev/null
 plugin="$build/tests/aarch64/libqemu_insn_count.so"
@@ -46,3 +46,9 @@ with_ik=$(count engine+ik 570)
 printf '   Retargeter step (features + network + autoregression): %d\n' $(((engine - base) / 570))
 printf '   upper-body IK solve (CCD, warm-started):                %d\n' $(((with_ik - engine) / 570))
 printf '   (start-up, model load and the 100 avatars above:        %d)\n' "$base"
+echo "-- aarch64 instructions per whole-window forward (570 forwards of one avatar's windows)"
+kernels=$(count window 570)
+plain=$(count window-plain 570)
+isa=$("${qemu[@]}" "$build/tests/aarch64/avatar_footprint" window 1 | sed -n 's/.*kernels \([a-z0-9]*\);.*/\1/p')
+printf '   %-55s %d\n' "the dispatched kernels ($isa, forward_window):" $(((kernels - base) / 570))
+printf '   %-55s %d\n' "the plain Eigen path (forward_window_plain):" $(((plain - base) / 570))
