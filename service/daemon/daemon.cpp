@@ -616,6 +616,10 @@ void Daemon::poll_source(double now) noexcept {
     for (int burst = 0; burst < 8; ++burst) {
       if (replay_next_ >= n) {
         if (!config_.source.loop) return;
+        // The next pass goes on in source time (and frame numbers) one frame
+        // after this one's end: an Avatar takes no time going back.
+        replay_time_offset_ += session_->back().time - session_->front().time + 1.0 / 30.0;
+        replay_frame_offset_ += std::uint64_t(session_->back().frame) + 1;
         replay_next_ = 0;
         replay_start_ = now;
       }
@@ -628,9 +632,11 @@ void Daemon::poll_source(double now) noexcept {
       }
       ++replay_next_;
       if (config_.targets == TargetSource::session)
-        process_sample(f.user, f.time, std::uint64_t(f.frame), &f.user_target_world, &f.avatar_target_world);
+        process_sample(f.user, f.time + replay_time_offset_, std::uint64_t(f.frame) + replay_frame_offset_,
+                       &f.user_target_world, &f.avatar_target_world);
       else
-        process_sample(f.user, f.time, std::uint64_t(f.frame), nullptr, nullptr);
+        process_sample(f.user, f.time + replay_time_offset_, std::uint64_t(f.frame) + replay_frame_offset_, nullptr,
+                       nullptr);
     }
     return;
   }

@@ -129,6 +129,8 @@ class Daemon : public LinkHandler {
   bool replay_started_ = false;
   double replay_start_ = 0.0;
   std::uint64_t replay_next_ = 0;
+  double replay_time_offset_ = 0.0;         ///< looping: added to the session's times, one pass after another
+  std::uint64_t replay_frame_offset_ = 0;
   UdpSocket pose_socket_;
   std::uint64_t last_pose_sequence_ = 0;
   std::unique_ptr<DeviceSource> device_source_;  ///< null unless source.type is devices

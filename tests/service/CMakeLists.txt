@@ -16,6 +16,7 @@ endif()
 # The two-site cases, one ctest entry each (each well under a minute).
 add_test(NAME service_two_sites_lossless COMMAND service_two_sites_test "lossless*")
 add_test(NAME service_two_sites_inferred COMMAND service_two_sites_test "inferred*")
+add_test(NAME service_two_sites_loop COMMAND service_two_sites_test "a looping*")
 add_test(NAME service_two_sites_flood COMMAND service_two_sites_test "a flood*")
 add_test(NAME service_two_sites_faults COMMAND service_two_sites_test "10 %*")
 add_test(NAME service_two_sites_soak COMMAND service_two_sites_test "soak*")

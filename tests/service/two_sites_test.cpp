@@ -100,6 +100,23 @@ TEST_CASE("inferred targets: B's avatar equals deixis retarget inferring from th
   check_equals_offline(t.client.frames, offline, 1e-5f);
 }
 
+TEST_CASE("a looping replay goes on past its end: source time and frame numbers keep increasing") {
+  TwoSites t;
+  t.open("loop", R"({"type":"replay","path":")" + demo_session() + R"(","speed":0,"loop":true})", R"({"rate_hz":0})");
+  const double end = monotonic_s() + 40.0;
+  while (monotonic_s() < end && t.client.frames.size() < 1300) t.turn();
+  REQUIRE(t.client.frames.size() >= 1300);  // two passes of the 570-frame session and more
+  for (std::size_t k = 1; k < t.client.frames.size(); ++k) {
+    const AvatarFrame& a = t.client.frames[k - 1].avatar;
+    const AvatarFrame& b = t.client.frames[k].avatar;
+    INFO("output " << k);
+    REQUIRE(b.frame == a.frame + 1);
+    REQUIRE(b.source_time_s > a.source_time_s);
+    REQUIRE(b.source_time_s - a.source_time_s < 0.05);
+    REQUIRE(b.all_finite());
+  }
+}
+
 TEST_CASE("a flood of 100000 garbage, replayed and wrongly keyed datagrams is counted and never acted on") {
   TwoSites t;
   t.open("flood", R"({"type":"replay","path":")" + demo_session() + R"(","speed":0})", R"({"rate_hz":0})");
