@@ -246,10 +246,11 @@ int run_retarget(int argc, char** argv) {
     if (const deixis::Status s = deixis::cli::check_outputs(inputs, outputs); !s) return fail(s.message());
   }
 
-  if (!html_path.empty() && session_path != "-") {
-    // Refused before any work; from standard input the limit is met while reading.
+  if (!html_path.empty()) {
+    // Refused before any work (from a pipe, the limit is met while reading).
     struct stat st {};
-    if (::stat(session_path.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+    const int got = session_path == "-" ? ::fstat(0, &st) : ::stat(session_path.c_str(), &st);
+    if (got == 0 && S_ISREG(st.st_mode) &&
         static_cast<unsigned long long>(st.st_size) > kMaxReportSessionBytes)
       return fail("--html: the session " + session_path + " has " + std::to_string(st.st_size) +
                   " bytes; the report inlines it and takes at most " + std::to_string(kMaxReportSessionBytes) +

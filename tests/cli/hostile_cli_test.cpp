@@ -103,8 +103,9 @@ Run run_shell(const std::string& dir, const std::string& args, const std::string
   return r;
 }
 
-// A good session (the demo session's acts, 570 rows at 30 fps) as rows of cells, header first.
-std::vector<std::vector<std::string>> session_cells(double t0 = 0.0) {
+// A good session (the demo session's acts at 30 fps: all 570 rows, or the
+// first `rows`, which keeps the sanitizer pass short) as cells, header first.
+std::vector<std::vector<std::string>> session_cells(double t0 = 0.0, std::size_t rows_wanted = 570) {
   deixis::RootFrame user;
   user.origin_world = Eigen::Vector3f(0.0f, 1.6f, 0.0f);
   const auto frames = synthetic_session(demo_session_acts(), user, deixis::RootFrame{}, 1.0f);
@@ -122,9 +123,12 @@ std::vector<std::vector<std::string>> session_cells(double t0 = 0.0) {
       cells.push_back(buf);
     }
     rows.push_back(cells);
+    if (rows.size() > rows_wanted) break;
   }
   return rows;
 }
+
+constexpr std::size_t kShortRows = 90;
 
 std::string csv_text(const std::vector<std::vector<std::string>>& rows) {
   std::string s;
@@ -144,7 +148,7 @@ std::size_t column(const std::string& name) {
 // (out.csv, out.bvh), their mtimes set in the past so a rewrite would show.
 std::string dir_with_earlier_outputs(const std::string& name) {
   const std::string dir = scratch(name);
-  write_text(dir + "/in.csv", csv_text(session_cells()));
+  write_text(dir + "/in.csv", csv_text(session_cells(0.0, kShortRows)));
   const Run r = run_shell(dir, "--out out.csv --bvh out.bvh in.csv");
   REQUIRE(r.status == 0);
   for (const char* f : {"/in.csv", "/out.csv", "/out.bvh"}) {
@@ -228,8 +232,7 @@ TEST_CASE("a session larger than the HTML report takes is refused before any wor
   REQUIRE(std::system(("\"" + std::string(DEIXIS_MAKE_LONG_SESSION) + "\" 45000 \"" + dir + "/long.csv\"").c_str()) == 0);
   expect_refused_unchanged(dir, "--out out.csv --bvh out.bvh --html out.html long.csv",
                            "--html: the session long.csv has 8");
-  expect_refused_unchanged(dir, "--out out.csv --html out.html - < long.csv",
-                           "-: larger than 8388608 bytes, the most that can be kept for the report");
+  expect_refused_unchanged(dir, "--out out.csv --html out.html - < long.csv", "--html: the session - has 8");
 }
 
 TEST_CASE("an interrupted run removes its temporaries and leaves earlier outputs as they were", "[cli][hostile]") {
@@ -275,6 +278,7 @@ TEST_CASE("an interrupted run removes its temporaries and leaves earlier outputs
 
 TEST_CASE("a closed standard output is a write error: exit 2, the reason, no file changed", "[cli][hostile]") {
   const std::string dir = dir_with_earlier_outputs("closed-stdout");
+  write_text(dir + "/in.csv", csv_text(session_cells()));  // 570 rows: 300 kB of output
   const auto before = snapshot(dir);
   // head exits after 100 bytes; the 300 kB of rows cannot fit the pipe after it.
   const std::string cmd = "cd \"" + dir + "\" && { \"" + DEIXIS_CLI +
@@ -290,7 +294,7 @@ TEST_CASE("a closed standard output is a write error: exit 2, the reason, no fil
 
 TEST_CASE("a symlink planted at a temporary name is never followed", "[cli][hostile]") {
   const std::string dir = scratch("planted");
-  write_text(dir + "/in.csv", csv_text(session_cells()));
+  write_text(dir + "/in.csv", csv_text(session_cells(0.0, kShortRows)));
   write_text(dir + "/victim.txt", "must stay\n");
   const std::string err_path = dir + "/../planted.stderr";
   // The child plants the symlinks at the names its own temporaries will try
@@ -350,7 +354,7 @@ TEST_CASE("directories and FIFOs are refused as input and as output, without wai
 
 TEST_CASE("standard output (--out -) gets the same rows as --out FILE", "[cli][hostile]") {
   const std::string dir = scratch("stdout");
-  write_text(dir + "/in.csv", csv_text(session_cells()));
+  write_text(dir + "/in.csv", csv_text(session_cells(0.0, kShortRows)));
   REQUIRE(run_shell(dir, "--out file.csv in.csv").status == 0);
   REQUIRE(run_shell(dir, "--out - in.csv", "> piped.csv").status == 0);
   REQUIRE(run_shell(dir, "- < in.csv", "> stdin.csv").status == 0);
@@ -361,7 +365,7 @@ TEST_CASE("standard output (--out -) gets the same rows as --out FILE", "[cli][h
 TEST_CASE("Unix-epoch times come out exactly as they went in", "[cli][hostile]") {
   const std::string dir = scratch("epoch");
   const double t0 = 1765800000.123456;  // 2025-12-15, to the microsecond
-  const auto rows = session_cells(t0);
+  const auto rows = session_cells(t0, kShortRows);
   write_text(dir + "/in.csv", csv_text(rows));
   const Run r = run_shell(dir, "--out out.csv in.csv");
   INFO(r.err);
@@ -447,7 +451,7 @@ TEST_CASE("every class of bad session CSV is refused: file, line, column, the pr
       {"long-line", "bad.csv:4: line longer than 65536 bytes", [](auto& r) { r[3][3] += std::string(70000, ' '); }, ""},
   };
   for (const Case& c : cases) {
-    auto rows = session_cells();
+    auto rows = session_cells(0.0, kShortRows);
     c.change(rows);
     write_text(dir + "/bad.csv", c.raw_prefix + csv_text(rows));
     const auto before = snapshot(dir);
