@@ -83,6 +83,8 @@ def main(argv=None):
         with open(cached) as f:
             rows.append((label, None, None, json.load(f)))
     snaps = sorted(glob.glob(os.path.join(a.run, 'snapshots', 'epoch-*.pt')))
+    if os.path.exists(os.path.join(a.run, 'training.json')):
+        snaps.append(os.path.join(a.run, 'checkpoint.pt'))     # the end of the run
     for path in snaps:
         cached = os.path.join(cache_dir, os.path.basename(path).replace('.pt', '.json'))
         weights, epoch, elapsed, args = snapshot_state(path)

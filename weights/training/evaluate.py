@@ -216,6 +216,29 @@ def verdict(table, people):
     return out
 
 
+def issue_bounds(table, people, candidate_prefix, present=('test-161', 'test-172', 'test-179')):
+    """Issue 16's bounds for a candidate row: PE <= 3.5 cm on every test person, HE and VE no
+    more than 0.2 deg above today's model (the first row) on the present test people."""
+    today = table[0]
+    ours = next((r for r in table if r[0].startswith(candidate_prefix)), None)
+    if ours is None or today is ours:
+        return []
+    out = ['', f"## Against issue 16's bounds ({ours[0]} against {today[0]})", '']
+    ok = True
+    for p in people:
+        he, ve, pe = ours[1][p][:3]
+        line = f'- {p}: PE {pe:.2f} cm ({"ok" if pe <= 3.5 else "above 3.5"})'
+        ok &= pe <= 3.5
+        if p in present:
+            dhe, dve = he - today[1][p][0], ve - today[1][p][1]
+            line += (f'; HE {he:.2f} ({dhe:+.2f} against today), VE {ve:.2f} ({dve:+.2f})'
+                     f' ({"ok" if max(dhe, dve) <= 0.2 else "more than 0.2 deg worse"})')
+            ok &= max(dhe, dve) <= 0.2
+        out.append(line)
+    out.append(f'- intention bounds: {"met" if ok else "not met"} (the jerk bound is in the smoothness table)')
+    return out
+
+
 def provenance_note(weights_path):
     path = os.path.splitext(weights_path)[0] + '.provenance.json'
     if not os.path.exists(path):
@@ -255,6 +278,8 @@ def main(argv=None):
     p.add_argument('--mlp-posrot', help='state dict of the pos-rot MLP (PyTorch)')
     p.add_argument('--extra-weights', action='append', default=[],
                    help='LABEL=FILE.bin: a further model through the C++ path (e.g. the previous default)')
+    p.add_argument('--bounds-for', help="label prefix of a further row to check against issue 16's bounds "
+                                         "(today's model: the --weights row)")
     p.add_argument('--official', default='/work/shared/official/ismar2023-right.pt')
     p.add_argument('--out', default=os.path.join(REPO, 'weights', 'EVALUATION.md'))
     p.add_argument('--notes', action='append', default=[],
@@ -307,7 +332,10 @@ def main(argv=None):
     table.append(("copy the user's motion", summarize(baseline_errors(cases, 'copy'), people)))
     table.append(('aim the straight arm at the target', summarize(baseline_errors(cases, 'aim'), people)))
     counts = summarize(baseline_errors(cases, 'copy'), people)
-    notes += verdict(table, people) + provenance_note(a.weights)
+    notes += verdict(table, people)
+    if a.bounds_for:
+        notes += issue_bounds(table, people, a.bounds_for)
+    notes += provenance_note(a.weights)
     intro = (
         '# Evaluation\n\n'
         f'Written by `weights/training/evaluate.py` on {datetime.date.today().isoformat()} '

@@ -195,11 +195,19 @@ def ray_errors(cases, outputs):
     return float(np.mean(err)), float(np.sqrt(np.mean(np.square(jit))))
 
 
-def hand_rotation_table(cases, models):
-    """{label: {(axis, offset): (error, jitter)}} over the pointing cases."""
+def hand_rotation_table(cases, models, work):
+    """{label: {(axis, offset): (error, jitter)}} over the pointing cases; cached in work/
+    per model file, so a rerun does not roll the models out again."""
+    import json
+    from evaluate import file_digest
     point = [c for c in cases if c[1].category == 'point_one']
     out = {}
     for label, (path, kind) in models.items():
+        cached = os.path.join(work, f'hand-rotation-{file_digest(path)}-{len(point)}.json')
+        if os.path.exists(cached):
+            with open(cached) as f:
+                out[label] = {(None if a < 0 else a, o): tuple(v) for a, o, v in json.load(f)}
+            continue
         res = {}
         res[(None, 0)] = ray_errors(point, torch_outputs(path, kind, point))
         for a in range(3):
@@ -208,6 +216,9 @@ def hand_rotation_table(cases, models):
                 res[(a, off)] = ray_errors(turned, torch_outputs(path, kind, turned))
             log(f'  hand rotation, {label}: axis {AXES[a]} done')
         out[label] = res
+        with open(cached + '.tmp', 'w') as f:
+            json.dump([[-1 if a is None else a, o, list(v)] for (a, o), v in res.items()], f)
+        os.replace(cached + '.tmp', cached)
     return out, len(point)
 
 
@@ -321,7 +332,8 @@ def main(argv=None):
     lines.append('')
 
     if a.moe_pt and a.moe_posrot:
-        table, n_point = hand_rotation_table(cases, {'angle': (a.moe_pt, 'moe'), 'pos-rot': (a.moe_posrot, 'moe')})
+        table, n_point = hand_rotation_table(cases, {'angle': (a.moe_pt, 'moe'), 'pos-rot': (a.moe_posrot, 'moe')},
+                                             a.work)
         lines += ['## Hand rotation (Figure 7)', '',
                   f'{n_point} pointing takes of the test people; the hand turned about one of its axes by '
                   'the offset as it leaves its rest (in proportion to the fingertip\'s way from rest to the '
