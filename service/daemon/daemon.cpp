@@ -152,6 +152,7 @@ struct Daemon::DeviceFrames final : TrackingFrameSink {
 };
 #else
 struct Daemon::DeviceFrames {};
+class DeviceSource {};  // this build has no device drivers (DEIXIS_BUILD_DEVICES=OFF)
 #endif
 
 Daemon::Daemon() = default;
@@ -219,9 +220,9 @@ Status Daemon::start(const DaemonConfig& config) {
     if (!s) return s.prefixed(config.path + ": source.");
     device_frames_ = std::make_unique<DeviceFrames>();
     device_frames_->daemon = this;
-    device_source_started_ = false;
   }
 #endif
+  device_source_started_ = false;
   if (!config.user.root_from_first_frame) {
     user_root_ = config.user.root_world;
     user_root_set_ = true;

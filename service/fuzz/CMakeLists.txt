@@ -6,6 +6,8 @@ list(TRANSFORM sources PREPEND ${PROJECT_SOURCE_DIR}/service/)
 add_library(deixis_service_fuzzing STATIC ${sources})
 target_include_directories(deixis_service_fuzzing PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(deixis_service_fuzzing PRIVATE ${DEIXIS_SERVICE_FUZZ_FLAGS})
+# The fuzzers drive packets and control lines, not the device drivers.
+target_compile_definitions(deixis_service_fuzzing PRIVATE DEIXIS_SERVICE_DEVICES=0)
 target_link_libraries(deixis_service_fuzzing PUBLIC Eigen3::Eigen deixis::io deixis::scene deixis::pipeline deixis::engine deixis::weights
                       deixis::ik nlohmann_json::nlohmann_json PkgConfig::ENET PkgConfig::SODIUM PRIVATE deixis_warnings)
 add_executable(deixis_service_fuzz_seeds make_seeds.cpp)
