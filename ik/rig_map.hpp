@@ -53,17 +53,28 @@ inline Status header(const json& root, const char* format) {
     return Status::error(std::string("format: must be \"") + format + "\"");
   if (!root.contains("version")) return Status::error("version: missing (" + std::to_string(kRigFormatVersion) + ")");
   if (!root["version"].is_number_integer()) return Status::error("version: must be an integer");
-  if (root["version"].get<long long>() != kRigFormatVersion)
-    return Status::error("version: " + std::to_string(root["version"].get<long long>()) +
+  // Compared as JSON numbers: 2^32 + 1 is not 1, and 2^64 - 1 is not shown as -1.
+  if (root["version"] != json(kRigFormatVersion))
+    return Status::error("version: " + printable(root["version"].dump()) +
                          " is not supported (this reader knows version " + std::to_string(kRigFormatVersion) + ")");
   return Status::ok();
+}
+
+// A JSON number as a float; false when it lies beyond float's range (the
+// conversion would be undefined behaviour).
+inline bool to_float(const json& j, float& out) {
+  const double v = j.get<double>();
+  if (!(std::fabs(v) <= 3.4028234663852886e38)) return false;
+  out = static_cast<float>(v);
+  return true;
 }
 
 inline Status read_vec3(const json& j, const std::string& field, Eigen::Vector3f& out) {
   if (!j.is_array() || j.size() != 3) return Status::error(field + ": must be an array of 3 numbers");
   for (std::size_t i = 0; i < 3; ++i) {
     if (!j[i].is_number()) return Status::error(field + "[" + std::to_string(i) + "]: not a number");
-    out[static_cast<Eigen::Index>(i)] = j[i].get<float>();
+    if (!to_float(j[i], out[static_cast<Eigen::Index>(i)]))
+      return Status::error(field + "[" + std::to_string(i) + "]: " + printable(j[i].dump()) + " is out of range for a float");
   }
   if (!out.allFinite()) return Status::error(field + ": not finite (too large for a float)");
   return Status::ok();
@@ -75,8 +86,8 @@ inline Status read_quaternion(const json& j, const std::string& field, Eigen::Qu
   float v[4];
   for (std::size_t i = 0; i < 4; ++i) {
     if (!j[i].is_number()) return Status::error(field + "[" + std::to_string(i) + "]: not a number");
-    v[i] = j[i].get<float>();
-    if (!std::isfinite(v[i])) return Status::error(field + "[" + std::to_string(i) + "]: not finite");
+    if (!to_float(j[i], v[i]))
+      return Status::error(field + "[" + std::to_string(i) + "]: " + printable(j[i].dump()) + " is out of range for a float");
   }
   out = Eigen::Quaternionf(v[3], v[0], v[1], v[2]);
   const float norm = out.norm();
@@ -207,9 +218,10 @@ inline Result<RigMapDesc> parse_rig_map_json(const std::string& text, const std:
   if (!root.contains("units_per_metre"))
     return fail(Status::error("units_per_metre: missing (1 for metres, 100 for centimetres)"));
   if (!root["units_per_metre"].is_number()) return fail(Status::error("units_per_metre: must be a number"));
-  d.axes.units_per_metre = root["units_per_metre"].get<float>();
-  if (!(d.axes.units_per_metre >= 1e-3f && d.axes.units_per_metre <= 1e6f))
+  const double units = root["units_per_metre"].get<double>();
+  if (!(units >= 1e-3 && units <= 1e6))
     return fail(Status::error("units_per_metre: must be between 0.001 and 1e6"));
+  d.axes.units_per_metre = static_cast<float>(units);
 
   if (!root.contains("joints") || !root["joints"].is_object())
     return fail(Status::error("joints: missing, or not an object {\"JointName\": {\"bone\": ...}, ...}"));
