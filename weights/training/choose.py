@@ -85,11 +85,13 @@ def main(argv=None):
     snaps = sorted(glob.glob(os.path.join(a.run, 'snapshots', 'epoch-*.pt')))
     if os.path.exists(os.path.join(a.run, 'training.json')):
         snaps.append(os.path.join(a.run, 'checkpoint.pt'))     # the end of the run
+    seen = set()
     for path in snaps:
         cached = os.path.join(cache_dir, os.path.basename(path).replace('.pt', '.json'))
         weights, epoch, elapsed, args = snapshot_state(path)
-        if epoch <= args['epochs_easy']:
+        if epoch <= args['epochs_easy'] or epoch in seen:
             continue                      # the easy phase has not seen two-target takes
+        seen.add(epoch)
         if not os.path.exists(cached):
             res = score(cases, people, weights, args['model'], tmp)
             with open(cached, 'w') as f:
