@@ -30,6 +30,9 @@ if(TARGET fuzz_session_csv)
   add_test(NAME fuzz_session_csv_short
            COMMAND fuzz_session_csv -runs=20000 -seed=1 -max_len=8192 ${scratch} ${PROJECT_SOURCE_DIR}/cli/fuzz/seeds)
 endif()
+# The CSV number parser and printer on their own (a fraction of a second).
+deixis_add_test(cli_csv_number_test SOURCES csv_number_test.cpp)
+target_include_directories(cli_csv_number_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(peak_rss peak_rss.cpp)
 target_link_libraries(peak_rss PRIVATE deixis_warnings)
 target_compile_definitions(cli_hostile_test PRIVATE DEIXIS_PEAK_RSS="$<TARGET_FILE:peak_rss>")
