@@ -1,4 +1,6 @@
 // usbmon pcap reading (gzip or plain) and the whole replay path behind it.
+#include <algorithm>
+#include <cstdlib>
 #include <string>
 
 #include "devices/gzip_file.hpp"
@@ -19,6 +21,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!g.error.empty()) return 0;
     bytes = ByteView{g.data.data(), g.data.size()};
   }
+  // Streamed in pieces (their size from the input), the walk must see the same
+  // records and end with the same error as the whole buffer's.
+  std::size_t whole_events = 0, piece_events = 0;
+  const PcapSummary whole = parse_usbmon_pcap(bytes, [&](const UsbmonEvent&) { ++whole_events; });
+  UsbmonPcapStream stream([&](const UsbmonEvent&) { ++piece_events; });
+  const std::size_t piece = 1 + (size > 0 ? data[size - 1] : 0u) * 7u;
+  for (std::size_t o = 0; o < bytes.size; o += piece)
+    if (!stream.feed(bytes.sub(o, std::min(piece, bytes.size - o)))) break;
+  const PcapSummary& pieces = stream.finish();
+  if (pieces.error != whole.error || pieces.records != whole.records || piece_events != whole_events) std::abort();
   std::string error;
   auto capture = UsbmonCapture::from_bytes(bytes, error);
   if (!capture) return 0;

@@ -287,3 +287,33 @@ TEST_CASE("glove-frame files: the header is exact, names in messages printable",
   CHECK_FALSE(parse_glove_frames("deixis-glove-frames 4294967297 right\n", out, error));
   CHECK(error == "line 1: expected header 'deixis-glove-frames 1 right|left'");
 }
+
+TEST_CASE("replay --poses: a hostile capture exits 2 and leaves the existing pose file as it was", "[devices][hostile]") {
+  // The stations come from a fixture's libsurvive configuration, read at run time.
+  const std::string stations = std::string(DEIXIS_SHARED_DIR) + "/fixtures/vive/tracker-cal-attempt.pcap.gz.json";
+  struct stat st {};
+  if (::stat(stations.c_str(), &st) != 0) {
+    WARN("no " << stations << ": the --poses half of this test is skipped");
+    return;
+  }
+  const std::string poses = temp_path("poses.csv");
+  const std::string before = "an earlier pose file that must survive\n";
+  const std::string bad_serial = temp_path("poses-bad-serial.rec");
+  write(bad_serial, recording_with_serial("LHR-\xff\xfe"));
+  Bytes cut = small_pcap(5);
+  cut.resize(cut.size() - 3);
+  const std::string truncated = temp_path("poses-cut.pcap");
+  write(truncated, cut);
+  for (const auto& [capture, message] :
+       {std::pair<std::string, std::string>{bad_serial, ": serial 'LHR-\\xff\\xfe' is not UTF-8 text (byte 22)"},
+        {truncated, ": record 5: truncated at byte "}}) {
+    write(poses, before);
+    const Run r = run("devices replay --poses " + poses + " --stations " + stations + " " + capture);
+    INFO(r.out);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::StartsWith("deixis devices replay: " + capture + message));
+    std::string text;
+    REQUIRE(read_file(poses, text));
+    CHECK(text == before);
+  }
+}
