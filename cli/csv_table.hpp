@@ -3,7 +3,7 @@
 // row at a time, plain commas, no quoting (session files are numbers only).
 // Memory is fixed at open() (one chunk, one line, the cells' offsets), so it
 // does not grow with the file. Errors are Status messages naming file and
-// line; outside bytes in messages are escaped (printable_text).
+// line; outside bytes in messages are escaped (io/printable_text.hpp).
 //
 // Limits: a line of at most kMaxLineBytes, at most kMaxColumns cells, no
 // limit on the number of rows. Input is a regular file, or standard input
@@ -22,29 +22,15 @@
 #include <unistd.h>
 
 #include "../io/file_io.hpp"
+#include "../io/printable_text.hpp"
 #include "../io/status.hpp"
 
 namespace deixis::cli {
 
-/// Outside text made printable for a message: bytes outside printable ASCII
-/// become \xNN, and it is cut at `max_chars` with "...".
+/// Outside text made printable for a message (io/printable_text.hpp):
+/// bytes outside printable ASCII become \xNN, cut at `max_chars` with "...".
 inline std::string printable_text(std::string_view s, std::size_t max_chars = 40) {
-  std::string out;
-  for (unsigned char c : s) {
-    if (out.size() >= max_chars) {
-      out += "...";
-      break;
-    }
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      static const char hex[] = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    }
-  }
-  return out;
+  return printable(std::string(s.substr(0, max_chars + 1)), max_chars);
 }
 
 class CsvReader {
