@@ -4,7 +4,8 @@
 #      against ../shared/official and the device-capture tests;
 #   2. a Clang build with AddressSanitizer and UndefinedBehaviorSanitizer,
 #      which also builds the libFuzzer targets, and every C++ test again,
-#      plus a short run of each fuzzer.
+#      plus a short run of each fuzzer;
+#   3. an aarch64 cross build tested under QEMU (tests/run_aarch64.sh).
 # Set DEIXIS_WERROR=ON to make warnings errors (CI does).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -43,7 +44,8 @@ cmake --build build-sanitize -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize -j"$jobs" --output-on-failure -LE performance -E '^(training_|weights_export_test)'
 
-# The aarch64 pass (tests/run_aarch64.sh, issue 17) is not run here yet: on
-# ARM the engine's hand-written kernels compile to their plain-float
-# fallback, which took over 9 CPU-minutes for one file without finishing
-# (cmake/README-aarch64.md). Run it by hand: bash tests/run_aarch64.sh
+# The aarch64 pass (issue 17): a cross build of what a headset runs and the
+# tests of the engine, weights, IK, pipeline and C API, run under QEMU, and
+# whole sessions against this pass's build/cli/deixis (cmake/README-aarch64.md).
+echo "== aarch64 cross build, tests under qemu-aarch64 (tests/run_aarch64.sh)"
+DEIXIS_HOST_BUILD=build bash tests/run_aarch64.sh
