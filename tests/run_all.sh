@@ -37,7 +37,9 @@ cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure -LE performance
 
 echo "== sanitizer build (clang, address + undefined, fuzzers)"
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+# Line tables are all a sanitizer report needs (file:line in every frame);
+# full debug info only makes the compile and the links of this pass slower.
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
   -DDEIXIS_SANITIZE=ON -DDEIXIS_FUZZ=ON -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=OFF -DDEIXIS_WERROR="$werror" > /dev/null
 cmake --build build-sanitize -j"$jobs"
 # The Python training tests do not run C++ code; they ran in the first pass.
