@@ -356,7 +356,7 @@ def main(argv=None):
         "baselines: 'copy' puts the user's own head and fingertip (root frame) on the avatar; "
         "'aim' holds the straight arm from the shoulder (weights/training/body.py) toward the "
         "avatar's target with the head upright. The MLP baseline is the same size without "
-        'experts or gating (section 5.1.1), trained with the same command and budget.\n')
+        'experts or gating (section 5.1.1); its command and budget are in the notes below.\n')
     for path in a.notes:
         with open(path) as f:
             text += '\n' + f.read()
