@@ -28,7 +28,7 @@ if ! dpkg --print-foreign-architectures | grep -qx arm64; then
   $sudo dpkg --add-architecture arm64
   need_update=1
 fi
-packages=(cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev catch2 python3 python3-torch python3-numpy
+packages=(cmake make ninja-build g++ pkg-config libeigen3-dev nlohmann-json3-dev catch2 python3 python3-torch python3-numpy
           g++-aarch64-linux-gnu qemu-user
           libhidapi-dev:arm64 libusb-1.0-0-dev:arm64 zlib1g-dev:arm64 libsodium-dev:arm64 libenet-dev:arm64
           libhidapi-dev libusb-1.0-0-dev zlib1g-dev libsodium-dev libenet-dev)
@@ -52,8 +52,11 @@ fi
 cmake --build "$host_build" -j"$jobs" --target deixis > /dev/null
 
 echo "== aarch64 cross build (g++-aarch64-linux-gnu, Release)"
+# Ninja: the Makefile generator builds the targets named on its command line
+# one after another (.NOTPARALLEL), and most here are one source file each,
+# so -j2 would not run two compilers; Ninja builds them all side by side.
 generator=()
-[ -f "$build/CMakeCache.txt" ] || generator=(-G "Unix Makefiles")  # its target list is read below
+[ -f "$build/CMakeCache.txt" ] || generator=(-G Ninja)
 cmake -S . -B "$build" "${generator[@]}" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchain-aarch64-linux-gnu.cmake" \
   -DCMAKE_BUILD_TYPE=Release -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_BUILD_BENCH=OFF \
   -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_WERROR="$werror" -DDEIXIS_HOST_CLI="$PWD/$host_build/cli/deixis" > /dev/null
@@ -80,7 +83,11 @@ mapfile -t run < <(ctest --test-dir "$build" -N -R "$tests" -E "$skip" | sed -n 
 # tests run the C clients and the CLI) and nothing else: not the device,
 # scene and service tests, which would double the build under CI's time
 # budget without running here.
-mapfile -t all_targets < <(cmake --build "$build" --target help | sed -n 's/^\.\.\. \([A-Za-z0-9_]*\).*/\1/p')
+if [ -f "$build/build.ninja" ]; then
+  mapfile -t all_targets < <(ninja -C "$build" -t targets all | sed -n 's/^\([A-Za-z0-9_]*\): phony$/\1/p')
+else  # a build folder made earlier with Makefiles
+  mapfile -t all_targets < <(cmake --build "$build" --target help | sed -n 's/^\.\.\. \([A-Za-z0-9_]*\).*/\1/p')
+fi
 wanted=" deixis deixisd deixis_shared capi_c99_client capi_readme_example_c ${run[*]} "
 targets=()
 for t in "${all_targets[@]}"; do
