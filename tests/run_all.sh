@@ -30,7 +30,11 @@ if ((${#missing[@]})); then
 fi
 
 echo "== release build (gcc)"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=ON -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_WERROR="$werror" > /dev/null
+# The benchmark programs are not built here: no test runs them, and their
+# compile (about 4 CPU-minutes) is what the aarch64 pass needed of CI's
+# budget. They are built by default elsewhere (DEIXIS_BUILD_BENCH=ON) and
+# their figures are in bench/README.md.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDEIXIS_BUILD_DEVICES=ON -DDEIXIS_BUILD_BENCH=OFF -DDEIXIS_SANITIZE=OFF -DDEIXIS_FUZZ=OFF -DDEIXIS_WERROR="$werror" > /dev/null
 cmake --build build -j"$jobs"
 # Label "performance": frame-rate checks that only mean something on a quiet
 # machine (viewer/README.md); run them with ctest -L performance.
