@@ -12,13 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include "../../cli/session_csv.hpp"
-#include "../../features/convention.hpp"
 #include "../../ik/default_skeleton.hpp"
 #include "../../ik/pose.hpp"
 #include "../../scene/room_json.hpp"
 #include "../../weights/default_model.hpp"
 #include "../../weights/load.hpp"
 #if DEIXIS_SERVICE_DEVICES
+#include "../../pipeline/tracking_frame_input.hpp"
 #include "device_source.hpp"
 #endif
 
@@ -128,25 +128,20 @@ json vec_json(const Eigen::Vector3f& v) { return json::array({v.x(), v.y(), v.z(
 }  // namespace
 
 #if DEIXIS_SERVICE_DEVICES
-// The devices source's frames into the daemon: tracking space -> model
-// convention (features/convention.hpp), complete frames only.
+// The devices source's frames into the daemon, converted by the one bridge
+// from the devices to the pipeline (tracking space -> model convention);
+// complete frames only.
 struct Daemon::DeviceFrames final : TrackingFrameSink {
   Daemon* daemon = nullptr;
   void on_frame(const devices::TrackingFrame& f) noexcept override {
     if (!f.head_valid || !f.wrist_valid) return;
-    const auto to_model = [](const devices::Pose& p) {
-      Pose openxr;
-      openxr.position = p.position.cast<float>();
-      openxr.rotation = p.rotation.cast<float>().normalized();
-      return from_openxr(openxr);
-    };
-    const Pose head = to_model(f.head_world), hand = to_model(f.right_wrist_world);
+    const TrackingInput in = tracking_input_from(f, Convention::model);
     TrackingSample_world user;
-    user.head_position = head.position;
-    user.head_rotation = head.rotation;
-    user.hand_position = hand.position;
-    user.hand_rotation = hand.rotation;
-    user.fingertip_position = point_from_openxr(f.index_tip_world.cast<float>());
+    user.head_position = in.head_world.position;
+    user.head_rotation = in.head_world.rotation;
+    user.hand_position = in.wrist_world.position;
+    user.hand_rotation = in.wrist_world.rotation;
+    user.fingertip_position = in.fingertip_world;
     daemon->process_sample(user, f.time_s, f.index, nullptr, nullptr);
   }
 };
