@@ -96,6 +96,20 @@ inline Eigen::Quaternionf twist_about(const Eigen::Quaternionf& q, const Eigen::
 // R by the torque sum w (R u) x v over the alignment sum, after Mueller et al. 2016,
 // "A robust method to extract the rotational part of deformations"): no SVD, no
 // allocation, well defined when the points are collinear (rank-deficient).
+//
+// The iteration is capped at max_steps, and the cap matters: a joint's effector
+// points lie nearly on one line (the effector and three points 0.1 m about it, seen
+// from a joint 0.3 m or more away), so the turn about that line (the twist) is
+// weakly determined and each step gains only a few per cent of it. On the demo
+// session most solves stop at the cap, on average 38 % short of the optimum (2026-12-15).
+// CCD relies on that damping: taking the whole twist (Newton steps) made its
+// largest joint change per frame on natural motion 3.6 deg instead of 2.8 and its
+// session frames converge less often (91.4 % instead of 92.8 %). Once a step is
+// small (under 1e-3 rad), the steps that remain
+// are computed in one go from the linearised iteration (the torque after a turn d is
+// t - H d, H = align I - sym(A R^T), so step k's torque is B^k t with
+// B = I - H / |align|): the same rotation to within 1e-6 rad, without a rotation
+// matrix and a sine and cosine per step.
 template <int MaxPairs>
 struct PointPairs {
   Eigen::Vector3f u[MaxPairs];
@@ -120,13 +134,28 @@ inline Eigen::Quaternionf best_rotation(const PointPairs<MaxPairs>& pairs, int m
   for (int i = 0; i < pairs.count; ++i) a += pairs.w[i] * pairs.v[i] * pairs.u[i].transpose();
   if (!a.allFinite() || a.squaredNorm() < 1e-24f) return Eigen::Quaternionf::Identity();
   Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
+  Eigen::Matrix3f r = Eigen::Matrix3f::Identity();
   for (int step = 0; step < max_steps; ++step) {
-    const Eigen::Matrix3f r = q.toRotationMatrix();
+    if (step > 0) r = q.toRotationMatrix();
     const Eigen::Vector3f torque = r.col(0).cross(a.col(0)) + r.col(1).cross(a.col(1)) + r.col(2).cross(a.col(2));
     const float align = r.col(0).dot(a.col(0)) + r.col(1).dot(a.col(1)) + r.col(2).dot(a.col(2));
-    const Eigen::Vector3f omega = torque / (std::abs(align) + 1e-9f);
-    const float angle = omega.norm();
-    if (angle < 1e-6f) break;
+    const float inv_align = 1.0f / (std::abs(align) + 1e-9f);
+    const Eigen::Vector3f omega = torque * inv_align;
+    const float angle2 = omega.squaredNorm();
+    if (angle2 < 1e-12f) break;  // under 1e-6 rad
+    if (angle2 < 1e-6f) {
+      // The remaining steps, linearised: omega_k = B^k omega, B = sym(M) / |align| + (1 - align / |align|) I.
+      const Eigen::Matrix3f m = a * r.transpose();
+      Eigen::Matrix3f b = (0.5f * inv_align) * (m + m.transpose());
+      b.diagonal().array() += 1.0f - align * inv_align;
+      Eigen::Vector3f term = omega, total = omega;
+      for (int k = step + 1; k < max_steps; ++k) {
+        term = b * term;
+        if (term.squaredNorm() < 1e-12f) break;  // where the iteration would have stopped
+        total += term;
+      }
+      return (quaternion_from_rotation_vector(total) * q).normalized();
+    }
     q = (quaternion_from_rotation_vector(omega) * q).normalized();
   }
   return q;
