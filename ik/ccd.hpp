@@ -36,6 +36,10 @@ inline void ccd_finger_iteration(Work& w, const Eigen::Vector3f& tip_goal) {
   }
 }
 
+// Within the iteration only the chains that carry the effectors are brought up to
+// date after each joint (the same products as forward_kinematics, so the same
+// numbers); the other joints (the resting arm, the finger) wait for the fk() at
+// the end.
 inline void ccd_body_iteration(Work& w, const JointTargets& t) {
   const Skeleton& s = w.s;
   const SolverSettings& st = w.settings;
@@ -49,7 +53,7 @@ inline void ccd_body_iteration(Work& w, const JointTargets& t) {
     EffectorPairs pairs;
     ccd_add_effector(w, pairs, j, s.wrist, t.wrist_position, t.wrist_rotation, 1.0f);
     w.rotate_by(j, best_rotation(pairs));
-    w.fk(j);
+    w.chain_fk(ab, k + 1);
   }
   w.orient(s.head, t.head_rotation);
   for (int k = hb.size - 2; k >= 1; --k) {
@@ -57,7 +61,7 @@ inline void ccd_body_iteration(Work& w, const JointTargets& t) {
     EffectorPairs pairs;
     ccd_add_effector(w, pairs, j, s.head, t.head_position, t.head_rotation, 1.0f);
     w.rotate_by(j, best_rotation(pairs));
-    w.fk(j);
+    w.chain_fk(hb, k + 1);
   }
   // Shared joints, the sub-base included: both effectors, weighted.
   for (int k = tr.size - 1; k >= 0; --k) {
@@ -66,7 +70,9 @@ inline void ccd_body_iteration(Work& w, const JointTargets& t) {
     ccd_add_effector(w, pairs, j, s.head, t.head_position, t.head_rotation, st.head_weight);
     ccd_add_effector(w, pairs, j, s.wrist, t.wrist_position, t.wrist_rotation, st.hand_weight);
     w.rotate_by(j, best_rotation(pairs));
-    w.fk(j);
+    w.chain_fk(tr, k + 1);
+    w.chain_fk(hb, 1);
+    w.chain_fk(ab, 1);
   }
   w.orient(s.wrist, t.wrist_rotation);
   w.orient(s.head, t.head_rotation);
