@@ -127,6 +127,50 @@ inline bool solve_positive_definite(const Eigen::Matrix<float, N, N>& a, const E
   return x.allFinite();
 }
 
+// x = A^-1 b for the closure's A = J W J^T + damping (closure_steps): rows 0-2 head
+// position, 3-5 head rotation, 6-8 wrist position, 9-11 wrist rotation. Its
+// rotation-rotation blocks are multiples of I ([[ch I, cb I], [cb I, cw I]]: every
+// joint turns an effector by the same angle, lever-scaled), so they are eliminated
+// in closed form and only the 6 x 6 Schur complement on the position rows is
+// factorised (about 2/3 of the time of the 12 x 12 Cholesky). False if A is not
+// positive definite (R or the complement is not).
+inline bool solve_closure_system(const Eigen::Matrix<float, 12, 12>& a, const Eigen::Matrix<float, 12, 1>& b,
+                                 Eigen::Matrix<float, 12, 1>& x) {
+  const float ch = a(3, 3), cb = a(3, 9), cw = a(9, 9);
+  const float det = ch * cw - cb * cb;
+  if (!(ch > 0.0f) || !(det > 0.0f)) return false;
+  const float inv_det = 1.0f / det;
+  // Q: position rows x rotation columns (6 x 6); br: rotation right-hand side.
+  Eigen::Matrix<float, 6, 6> q;
+  q.block<3, 3>(0, 0) = a.block<3, 3>(0, 3);
+  q.block<3, 3>(0, 3) = a.block<3, 3>(0, 9);
+  q.block<3, 3>(3, 0) = a.block<3, 3>(6, 3);
+  q.block<3, 3>(3, 3) = a.block<3, 3>(6, 9);
+  // Q R^-1: R^-1 = [[cw I, -cb I], [-cb I, ch I]] / det.
+  Eigen::Matrix<float, 6, 6> qr;
+  qr.leftCols<3>() = (cw * inv_det) * q.leftCols<3>() - (cb * inv_det) * q.rightCols<3>();
+  qr.rightCols<3>() = (ch * inv_det) * q.rightCols<3>() - (cb * inv_det) * q.leftCols<3>();
+  Eigen::Matrix<float, 6, 6> s;
+  s.block<3, 3>(0, 0) = a.block<3, 3>(0, 0);
+  s.block<3, 3>(0, 3) = a.block<3, 3>(0, 6);
+  s.block<3, 3>(3, 0) = a.block<3, 3>(6, 0);
+  s.block<3, 3>(3, 3) = a.block<3, 3>(6, 6);
+  s.noalias() -= qr * q.transpose();
+  Eigen::Matrix<float, 6, 1> br, bp;
+  br << b.segment<3>(3), b.segment<3>(9);
+  bp << b.segment<3>(0), b.segment<3>(6);
+  bp.noalias() -= qr * br;
+  Eigen::Matrix<float, 6, 1> yp;
+  if (!solve_positive_definite<6>(s, bp, yp)) return false;
+  // y_r = R^-1 (b_r - Q^T y_p)
+  const Eigen::Matrix<float, 6, 1> rr = br - q.transpose() * yp;
+  x.segment<3>(0) = yp.head<3>();
+  x.segment<3>(6) = yp.tail<3>();
+  x.segment<3>(3) = (cw * inv_det) * rr.head<3>() - (cb * inv_det) * rr.tail<3>();
+  x.segment<3>(9) = (ch * inv_det) * rr.tail<3>() - (cb * inv_det) * rr.head<3>();
+  return x.allFinite();
+}
+
 // Head position, head rotation, wrist position, wrist rotation (root frame;
 // rotations as rotation vectors times the lever).
 inline ClosureError closure_error(const Work& w, const JointTargets& t) {
@@ -147,7 +191,8 @@ inline ClosureError closure_error(const Work& w, const JointTargets& t) {
 inline int closure_steps(Work& w, const JointTargets& t, int max_steps, bool stop_when_slow = false) {
   const Skeleton& s = w.s;
   const ClosureJoints cj(s);
-  Eigen::Quaternionf saved[kMaxJoints];
+  Eigen::Quaternionf saved[kMaxJoints], saved_rot[kMaxJoints];
+  Eigen::Vector3f saved_pos[kMaxJoints];
   ClosureError e = closure_error(w, t);
   float err2 = e.squaredNorm();
   float mu = 1e-2f;
@@ -180,9 +225,13 @@ inline int closure_steps(Work& w, const JointTargets& t, int max_steps, bool sto
     const float scale = a.trace() / 12.0f + 1e-9f;
     a.diagonal().array() += mu * scale;
     ClosureError y;
-    if (!solve_positive_definite(a, e, y)) break;
+    if (!solve_closure_system(a, e, y)) break;
 
-    for (int j = 0; j < s.joint_count; ++j) saved[j] = w.local[j];
+    for (int j = 0; j < s.joint_count; ++j) {
+      saved[j] = w.local[j];
+      saved_rot[j] = w.rot[j];
+      saved_pos[j] = w.pos[j];
+    }
     for (int k = 0; k < cj.count; ++k) {
       const int j = cj.joint[k];
       // J_k^T y: -[d]x^T y_p + lever y_r = d x y_p + lever y_r, per effector moved.
@@ -204,8 +253,11 @@ inline int closure_steps(Work& w, const JointTargets& t, int max_steps, bool sto
       err2 = err2_new;
       mu = std::max(1e-5f, mu * 0.3f);
     } else {
-      for (int j = 0; j < s.joint_count; ++j) w.local[j] = saved[j];
-      w.fk();
+      for (int j = 0; j < s.joint_count; ++j) {  // back to the pose before the step, fk included
+        w.local[j] = saved[j];
+        w.rot[j] = saved_rot[j];
+        w.pos[j] = saved_pos[j];
+      }
       mu *= 10.0f;
       if (mu > 1e4f) break;
     }

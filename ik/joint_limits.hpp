@@ -37,7 +37,7 @@ struct JointLimits {
 inline Eigen::Vector3f swing_twist_angles(const Eigen::Quaternionf& local, int twist_axis) {
   const Eigen::Quaternionf c = canonical(local);
   const Eigen::Quaternionf twist = twist_about(c, Eigen::Vector3f::Unit(twist_axis));
-  const float twist_angle = 2.0f * std::atan2(twist.vec()[twist_axis], twist.w());
+  const float twist_angle = 2.0f * atan2_right_half(twist.vec()[twist_axis], twist.w());
   Eigen::Vector3f a = rotation_vector(c * twist.conjugate());
   a[twist_axis] = twist_angle;
   return a;

@@ -19,12 +19,24 @@ inline Eigen::Quaternionf canonical(const Eigen::Quaternionf& q) {
   return q.w() < 0.0f ? Eigen::Quaternionf(-q.w(), -q.x(), -q.y(), -q.z()) : q;
 }
 
+// atan2(y, x) for x >= 0 (the half-angles of canonical quaternions). Where
+// |y| <= 0.01 x (a rotation under 1.15 degrees: most residual and step rotations
+// of the solvers) by the series atan(t) = t - t^3/3 + t^5/5 (the next term is
+// below 1.5e-13 t), else std::atan2.
+inline float atan2_right_half(float y, float x) {
+  if (x > 0.0f && std::abs(y) <= 0.01f * x) {
+    const float t = y / x, t2 = t * t;
+    return t * (1.0f - t2 * (1.0f / 3.0f - t2 * (1.0f / 5.0f)));
+  }
+  return std::atan2(y, x);
+}
+
 // Log map: axis * angle (radians), angle in [0, pi]. atan2 keeps small angles exact.
 inline Eigen::Vector3f rotation_vector(const Eigen::Quaternionf& q) {
   const Eigen::Quaternionf c = canonical(q);
   const float s = c.vec().norm();
   if (s < 1e-8f) return 2.0f * c.vec();
-  return c.vec() * (2.0f * std::atan2(s, c.w()) / s);
+  return c.vec() * (2.0f * atan2_right_half(s, c.w()) / s);
 }
 
 // Exp map, inverse of rotation_vector.
@@ -34,6 +46,13 @@ inline Eigen::Quaternionf quaternion_from_rotation_vector(const Eigen::Vector3f&
     Eigen::Quaternionf q(1.0f, 0.5f * r.x(), 0.5f * r.y(), 0.5f * r.z());
     return q.normalized();
   }
+  if (angle < 1e-2f) {
+    // Series of cos(angle / 2) and sin(angle / 2) / angle; the next terms are below 1e-13.
+    const float a2 = angle * angle;
+    const float c = 1.0f - a2 * (1.0f / 8.0f - a2 * (1.0f / 384.0f));
+    const float s = 0.5f - a2 * (1.0f / 48.0f - a2 * (1.0f / 3840.0f));
+    return Eigen::Quaternionf(c, r.x() * s, r.y() * s, r.z() * s);
+  }
   const float s = std::sin(0.5f * angle) / angle;
   return Eigen::Quaternionf(std::cos(0.5f * angle), r.x() * s, r.y() * s, r.z() * s);
 }
@@ -41,7 +60,7 @@ inline Eigen::Quaternionf quaternion_from_rotation_vector(const Eigen::Vector3f&
 // Angle of the rotation taking a to b, in [0, pi].
 inline float angle_between(const Eigen::Quaternionf& a, const Eigen::Quaternionf& b) {
   const Eigen::Quaternionf d = a.conjugate() * b;
-  return 2.0f * std::atan2(d.vec().norm(), std::abs(d.w()));
+  return 2.0f * atan2_right_half(d.vec().norm(), std::abs(d.w()));
 }
 
 // Shortest rotation taking direction a to direction b (any length, non-zero).
