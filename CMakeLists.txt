@@ -22,6 +22,7 @@ set(DEIXIS_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
 
 include(GNUInstallDirs)
 include(cmake/header_module.cmake)
+include(cmake/fuzz.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)

@@ -1,6 +1,5 @@
 # The C API (deixis.h): libdeixis.so with the built-in model inside and only
 # the deixis_* functions exported, and a self-contained libdeixis.a.
-set(DEIXIS_C_SOURCES deixis_c.cpp ${PROJECT_SOURCE_DIR}/pipeline/avatar.cpp)
 
 add_library(deixis_shared SHARED deixis_c.cpp)
 target_link_libraries(deixis_shared PRIVATE deixis::pipeline deixis::engine deixis::ik deixis::weights
@@ -11,7 +10,10 @@ if(NOT DEIXIS_SANITIZE)  # under the sanitizers their runtime comes with the exe
   target_link_options(deixis_shared PRIVATE "LINKER:--no-undefined")
 endif()
 
-add_library(deixis_static STATIC ${DEIXIS_C_SOURCES})
+# The pipeline's objects go in whole: avatar.cpp is the heaviest unit of the
+# project to compile (about a minute), so it is compiled once, in
+# deixis_pipeline (same flags: position-independent, hidden symbols).
+add_library(deixis_static STATIC deixis_c.cpp $<TARGET_OBJECTS:deixis_pipeline>)
 target_link_libraries(deixis_static PRIVATE deixis::engine deixis::ik deixis::weights deixis::io
                       $<BUILD_INTERFACE:deixis_warnings>)
 

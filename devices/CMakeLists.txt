@@ -47,10 +47,6 @@ target_link_libraries(deixis_devices
   PRIVATE $<BUILD_INTERFACE:deixis_warnings> nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::HIDAPI Threads::Threads)
 
 # libFuzzer targets: one per parser, clang only. Each also runs briefly under ctest.
-if(DEIXIS_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(WARNING "DEIXIS_FUZZ needs clang (libFuzzer); fuzz targets not built")
-  else()
-    add_subdirectory(fuzz)
-  endif()
+if(DEIXIS_FUZZ_ENABLED)
+  add_subdirectory(fuzz)
 endif()

@@ -3,6 +3,6 @@
 # skeleton_json.hpp additionally needs nlohmann_json::nlohmann_json, linked by
 # whoever includes it.
 deixis_header_module(ik DEPS Eigen3::Eigen deixis::features deixis::engine deixis::io)
-if(DEIXIS_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+if(DEIXIS_FUZZ_ENABLED)
   add_subdirectory(fuzz)
 endif()

@@ -28,12 +28,10 @@ add_executable(deixisd deixisd.cpp)
 target_link_libraries(deixisd PRIVATE deixis_service deixis_warnings)
 install(TARGETS deixisd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-if(DEIXIS_FUZZ)
-  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    add_subdirectory(fuzz)
-  else()
-    message(WARNING "DEIXIS_FUZZ needs clang (libFuzzer); service fuzz targets not built")
-  endif()
+deixis_fuzz_coverage(deixis_link)
+deixis_fuzz_coverage(deixis_service)
+if(DEIXIS_FUZZ_ENABLED)
+  add_subdirectory(fuzz)
 endif()
 
 # bench/bench_service.cpp: the daemon's per-frame pieces (bench/README.md, "## Service").

@@ -1,9 +1,13 @@
 find_package(Catch2 2 REQUIRED)
 
+# Catch2 2.x is one header: its implementation (about 30 CPU-s to compile
+# under the sanitizers) is built once and both mains link it.
+add_library(deixis_catch_impl STATIC catch_impl.cpp)
+target_link_libraries(deixis_catch_impl PUBLIC Catch2::Catch2)
 add_library(deixis_catch_main STATIC catch_main.cpp)
-target_link_libraries(deixis_catch_main PUBLIC Catch2::Catch2)
+target_link_libraries(deixis_catch_main PUBLIC deixis_catch_impl)
 add_library(deixis_catch_main_shared STATIC shared_data_main.cpp)
-target_link_libraries(deixis_catch_main_shared PUBLIC Catch2::Catch2)
+target_link_libraries(deixis_catch_main_shared PUBLIC deixis_catch_impl)
 target_compile_definitions(deixis_catch_main_shared PRIVATE DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}")
 
 # deixis_add_test(name SOURCES ... LIBS ... [SHARED_DATA]): one Catch2 executable,

@@ -1,2 +1,4 @@
-#define CATCH_CONFIG_MAIN
-#include <catch2/catch.hpp>
+// Catch2 main for the tests that need nothing beside the clone.
+#include "catch_run.hpp"
+
+int main(int argc, char** argv) { return deixis_catch_run(argc, argv); }

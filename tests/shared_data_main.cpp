@@ -1,12 +1,11 @@
 // Catch2 main for tests that need ../shared (official checkpoints, device
 // captures). Where that material is absent, as in a user's own clone, the
 // test says so and exits with 77, which ctest reports as skipped.
-#define CATCH_CONFIG_RUNNER
-#include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <string>
 #include <sys/stat.h>
+
+#include "catch_run.hpp"
 
 // Each test defines the file or folder under DEIXIS_SHARED_DIR it needs.
 extern const char* const deixis_required_shared_path;
@@ -19,5 +18,5 @@ int main(int argc, char** argv) {
                 path.c_str());
     return 77;
   }
-  return Catch::Session().run(argc, argv);
+  return deixis_catch_run(argc, argv);
 }

@@ -336,12 +336,16 @@ TEST_CASE("Avatar::step and pose_at allocate nothing and lock nothing", "[pipeli
   testing::g_counting = true;
   const long a0 = testing::g_allocations, l0 = testing::g_locks;
   int ok = 0;
+#ifdef EIGEN_RUNTIME_NO_MALLOC
   Eigen::internal::set_is_malloc_allowed(false);
+#endif
   for (const auto& f : rows) {
     ok += avatar->step(row_input(f, f.time), f.user_target_world, f.avatar_target_world) == AvatarStatus::ok;
     ok += avatar->pose_at(f.time - 0.5 / 30.0, p) == AvatarStatus::ok;
   }
+#ifdef EIGEN_RUNTIME_NO_MALLOC
   Eigen::internal::set_is_malloc_allowed(true);
+#endif
   testing::g_counting = false;
   CHECK(ok == 2 * static_cast<int>(rows.size()));
   CHECK(testing::g_allocations - a0 == 0);

@@ -3,9 +3,5 @@
 # are committed in seeds/<target>/.
 set(DEIXIS_WEIGHTS_FUZZ_TARGETS weights_json weights_binary CACHE INTERNAL "")
 foreach(target ${DEIXIS_WEIGHTS_FUZZ_TARGETS})
-  add_executable(fuzz_${target} fuzz_${target}.cpp)
-  target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-                         -fno-omit-frame-pointer)
-  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
-  target_link_libraries(fuzz_${target} PRIVATE deixis::weights deixis_warnings)
+  deixis_add_fuzzer(fuzz_${target} fuzz_${target}.cpp deixis::weights)
 endforeach()
