@@ -1,11 +1,12 @@
 #pragma once
 // Room description files (JSON, format "deixis-room" version 1; the format is
-// documented in scene/README.md). Parsing is strict: an unknown key, a
-// duplicated key, a missing field, a wrong type or a value outside the limits
-// of validate.hpp is refused with a message naming the source, the field
-// ("objects[2] (id 'tv'): box.size[1]") and the problem. Nesting deeper than
-// kMaxRoomJsonDepth and files over kMaxRoomFileBytes are refused before any
-// value is looked at. No exception leaves these functions.
+// documented in scene/README.md). The text goes through io/json_text.hpp, the
+// one strict JSON reader (duplicate keys, nesting deeper than
+// kMaxRoomJsonDepth, files over kMaxRoomFileBytes, numbers beyond a double:
+// refused with line and column); then an unknown key, a missing field, a wrong
+// type or a value outside the limits of validate.hpp is refused with a message
+// naming the source, the field ("objects[2] (id 'tv'): box.size[1]") and the
+// problem. No exception leaves these functions.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../io/file_io.hpp"
+#include "../io/json_text.hpp"
 #include "../io/status.hpp"
 #include "room.hpp"
 
@@ -27,100 +29,6 @@ inline constexpr const char* kRoomFormat = "deixis-room";
 inline constexpr int kRoomFormatVersion = 1;
 
 namespace detail {
-
-// Builds the document like nlohmann's DOM parser, refusing duplicate keys
-// and deep nesting as they are read (nlohmann itself keeps the last of
-// duplicated keys silently).
-class StrictRoomSax : public nlohmann::json_sax<nlohmann::json> {
- public:
-  using json = nlohmann::json;
-  explicit StrictRoomSax(json& root) : root_(root) {}
-  std::string error;
-
-  bool null() override { return add(json(nullptr)); }
-  bool boolean(bool v) override { return add(json(v)); }
-  bool number_integer(number_integer_t v) override { return add(json(v)); }
-  bool number_unsigned(number_unsigned_t v) override { return add(json(v)); }
-  bool number_float(number_float_t v, const string_t&) override { return add(json(v)); }
-  bool string(string_t& v) override { return add(json(v)); }
-  bool binary(binary_t&) override { return fail("binary values are not JSON text"); }
-  bool start_object(std::size_t) override { return open(json::object()); }
-  bool start_array(std::size_t) override { return open(json::array()); }
-  bool end_object() override { return close(); }
-  bool end_array() override { return close(); }
-  bool key(string_t& k) override {
-    Frame& f = stack_.back();
-    if (f.node->contains(k)) {
-      const std::string where = path(false);
-      return fail(where + (where.empty() ? "" : ": ") + "key '" + k + "' appears twice");
-    }
-    f.key = k;
-    return true;
-  }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& ex) override {
-    std::string what = ex.what();
-    const std::size_t cut = what.find("] ");
-    if (what.rfind("[json.exception", 0) == 0 && cut != std::string::npos) what = what.substr(cut + 2);
-    return fail("not valid JSON: " + what);
-  }
-
- private:
-  struct Frame {
-    json* node;
-    std::string key;
-  };
-  bool fail(std::string message) {
-    if (error.empty()) error = std::move(message);
-    return false;
-  }
-  json* place(json value) {
-    if (stack_.empty()) {
-      root_ = std::move(value);
-      return &root_;
-    }
-    Frame& f = stack_.back();
-    if (f.node->is_array()) {
-      f.node->push_back(std::move(value));
-      return &f.node->back();
-    }
-    json& slot = (*f.node)[f.key];
-    slot = std::move(value);
-    return &slot;
-  }
-  bool add(json value) {
-    place(std::move(value));
-    return true;
-  }
-  bool open(json value) {
-    if (static_cast<int>(stack_.size()) >= kMaxRoomJsonDepth)
-      return fail(path(true) + (path(true).empty() ? "" : ": ") + "nested deeper than " +
-                  std::to_string(kMaxRoomJsonDepth) + " levels");
-    json* node = place(std::move(value));
-    stack_.push_back(Frame{node, std::string()});
-    return true;
-  }
-  bool close() {
-    stack_.pop_back();
-    return true;
-  }
-  // Where the parser is: "objects[2].box". The innermost container's last
-  // key or element is included only when `with_last` (a value being opened there).
-  std::string path(bool with_last) const {
-    std::string p;
-    for (const Frame& f : stack_) {
-      if (&f == &stack_.back() && !with_last) break;
-      if (f.node->is_array()) {
-        if (!f.node->empty()) p += "[" + std::to_string(f.node->size() - (&f == &stack_.back() ? 0 : 1)) + "]";
-      } else if (!f.key.empty()) {
-        p += (p.empty() ? "" : ".") + f.key;
-      }
-    }
-    return p;
-  }
-
-  json& root_;
-  std::vector<Frame> stack_;
-};
 
 // Reads one JSON object's fields, refusing unknown keys; messages carry the path.
 class Fields {
@@ -283,15 +191,12 @@ nlohmann::json exact_array(const Vec& v) {
 inline Result<Room> parse_room(const std::string& text, const std::string& source_name) {
   Result<Room> r;
   const std::string src = source_name + ": ";
-  if (text.size() > kMaxRoomFileBytes) {
-    r.status = Status::error(src + "larger than the limit of " + std::to_string(kMaxRoomFileBytes) + " bytes");
-    return r;
-  }
   nlohmann::json doc;
-  detail::StrictRoomSax sax(doc);
-  const bool parsed = nlohmann::json::sax_parse(text, &sax, nlohmann::json::input_format_t::json, true, false);
-  if (!parsed || !sax.error.empty()) {
-    r.status = Status::error(src + (sax.error.empty() ? std::string("not valid JSON") : sax.error));
+  JsonLimits limits;
+  limits.max_depth = kMaxRoomJsonDepth;
+  limits.max_bytes = kMaxRoomFileBytes;
+  if (Status s = parse_json_text(text, source_name, doc, limits); !s) {
+    r.status = s;
     return r;
   }
   if (!doc.is_object()) {

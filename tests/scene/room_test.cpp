@@ -143,19 +143,20 @@ TEST_CASE("text-level faults: syntax, duplicate keys, depth, size, document type
   const auto message = [](const std::string& text) { return parse_room(text, "f.json").status.message(); };
   // Truncated: the JSON error with its place.
   const std::string truncated = message(good.substr(0, good.size() / 2));
-  CHECK(truncated.find("f.json: not valid JSON") == 0);
-  CHECK(truncated.find("line 1, column") != std::string::npos);
-  // Duplicate keys, which nlohmann alone would keep silently (the last one).
+  CHECK(truncated.find("f.json: line 1, column ") == 0);
+  CHECK(truncated.find(": not valid JSON: ") != std::string::npos);
+  // Duplicate keys, which nlohmann alone would keep silently (the last one), named
+  // where the second one's name ends.
   const std::string dup = message(R"({"format": "deixis-room", "format": "deixis-room", "version": 1})");
-  CHECK(dup.find("key 'format' appears twice") != std::string::npos);
+  CHECK(dup.find("f.json: line 1, column 34: duplicate key 'format'") == 0);
   const std::string dup_inner = message(
       R"({"format":"deixis-room","version":1,"placement":{"position":[0,0,0],"position":[1,1,1]},"objects":[]})");
-  CHECK(dup_inner.find("placement: key 'position' appears twice") != std::string::npos);
+  CHECK(dup_inner.find("f.json: line 1, column 78: duplicate key 'position'") == 0);
   // Nesting beyond the limit.
   CHECK(message("[[[[[[[[[[1]]]]]]]]]]").find("nested deeper than 6 levels") != std::string::npos);
   // NaN is not JSON; neither is a number too large for a double.
   CHECK(message(R"({"format":"deixis-room","version":NaN})").find("not valid JSON") != std::string::npos);
-  CHECK(message(R"({"format":"deixis-room","version":1e999})").find("not valid JSON") != std::string::npos);
+  CHECK(message(R"({"format":"deixis-room","version":1e999})").find("line 1, column 39: number 1e999 is out of range") != std::string::npos);
   CHECK(message("[1, 2]") == "f.json: the document must be a JSON object");
   CHECK(message("") .find("not valid JSON") != std::string::npos);
   CHECK(message(std::string(kMaxRoomFileBytes + 1, ' ')).find("larger than the limit") != std::string::npos);
