@@ -76,11 +76,8 @@ cmake -S . -B "$build" "${generator[@]}" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/tool
 #   the same parsing code on every architecture (both x86-64 passes run
 #   them); their compile was 85 CPU-s of this pass. The IK solver, rig and
 #   official-output tests run here;
-# - weights_loader_test: it expects a JSON syntax error at a fixed column of
-#   a random model's text, and the text's length depends on float rounding
-#   (one column shorter on aarch64, where GCC fuses multiply-adds).
 tests='^(weights_|features_|engine_|ik_|pipeline_|capi_|aarch64_)'
-skip='^(weights_export_test|weights_hostile_input_test|ik_hostile_input_test|capi_readme_example_c|capi_c99_equals_cli|capi_c99_equals_cli_settings|capi_csharp_mono|weights_loader_test|ik_bvh_test|ik_skeleton_test)$'
+skip='^(weights_export_test|weights_hostile_input_test|ik_hostile_input_test|capi_readme_example_c|capi_c99_equals_cli|capi_c99_equals_cli_settings|capi_csharp_mono|ik_bvh_test|ik_skeleton_test)$'
 mapfile -t run < <(ctest --test-dir "$build" -N -R "$tests" -E "$skip" | sed -n 's/^ *Test *#[0-9]*: \([A-Za-z0-9_]*\)$/\1/p')
 # What a headset runs (the CLI, libdeixis.so, deixisd), the programs of the
 # tests above (a test program is the target of its name; the aarch64_capi_

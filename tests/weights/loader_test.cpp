@@ -1,4 +1,5 @@
 // The weight formats: round trips, and every way a file can be wrong.
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -165,7 +166,15 @@ TEST_CASE("tensor set: missing, unknown, wrong shape, negative variance, paramet
   expect_error(with([](auto& d) { d["architecture"]["latent"] = 32; }), "architecture.latent = 32");
   expect_error(with([](auto& d) { d["parameter_count"] = 42112; }), "parameter_count");
   expect_error(with([](auto& d) { d["extra"] = 1; }), "unknown key 'extra'");
-  expect_error(parse_json_weights(text.substr(0, text.size() / 2), "m.json"), "m.json: line 26, column 2072: not valid JSON: syntax error");
+  // Cut in half: the error is just past the last character left (the end of
+  // input), counted here: the text's length depends on how the random floats
+  // print, which differs between architectures in the last bits.
+  const std::string cut = text.substr(0, text.size() / 2);
+  const std::size_t last_newline = cut.rfind('\n');
+  const auto line = 1 + std::count(cut.begin(), cut.end(), '\n');
+  const std::size_t column = cut.size() - (last_newline == std::string::npos ? 0 : last_newline + 1) + 1;
+  expect_error(parse_json_weights(cut, "m.json"), "m.json: line " + std::to_string(line) + ", column " +
+                                                      std::to_string(column) + ": not valid JSON: syntax error");
   expect_error(parse_json_weights("[1, 2]", "m.json"), "not a JSON object");
 }
 
