@@ -14,8 +14,8 @@
 //    the hand moves far;
 //  - the arm's elevation, which says whether the ray means anything (a hand
 //    hanging at the side points at the floor).
-// Each cue is a squared angle over its spread; their sum is low-pass
-// filtered and turned into probabilities (softmax). The target changes only
+// Each cue is a squared angle over its spread; their sum (optionally
+// low-pass filtered, off by default) is turned into probabilities (softmax). The target changes only
 // when a candidate leads with probability >= switch_probability, by at least
 // switch_margin, for dwell_s; once a hold has lasted settle_s, only with
 // hold_switch_probability for hold_dwell_s. This dwell and hysteresis keep
@@ -71,7 +71,7 @@ struct InferenceSettings {
 
   float ray_sigma_deg = 3.0f;        ///< spread of the EFRC cue with the hand still
   float ray_sigma_per_speed = 6.0f;  ///< plus this many degrees per m/s of fingertip speed (a moving ray is a guess)
-  float heading_sigma_deg = 12.0f;   ///< spread of the reach-heading cue (the hand's path bends)
+  float heading_sigma_deg = 8.0f;    ///< spread of the reach-heading cue (the hand's path bends; 12 trusted it too little for 6 deg neighbours)
   float heading_floor_m = 0.02f;     ///< the heading cue's spread near the end point
   float reach_near_m = 0.3f;         ///< pointing: the fingertip ends this far from the eye at least
   float reach_far_m = 0.9f;          ///< and at most (times user_scale)
@@ -82,12 +82,30 @@ struct InferenceSettings {
   float head_share_spread = 0.25f;   ///< how much that share varies between people
   float lookahead_s = 0.15f;         ///< fingertip extrapolation while reaching
   float head_lookahead_s = 0.15f;    ///< head-turn extrapolation
-  float evidence_time_constant_s = 0.05f;
+  /// Decelerating, the fingertip is extrapolated no further than where a
+  /// constant deceleration would stop it (v^2 / 2a, i.e. v / 2a seconds of
+  /// v): a fixed lookahead overshoots a minimum-jerk reach's end 2 to 5 times
+  /// over its last quarter, which favoured the neighbour beyond the target
+  /// (e.g. the upper of two touchables 6 cm apart for a hand rising to the
+  /// lower). Tuned: touch PE difference 0.24 -> 0.12 cm on seed 4, the rest
+  /// unchanged or better (scene/README.md, "Proof").
+  bool lookahead_stops = true;
+  /// Low-pass of each object's evidence; 0 (none) by default: the dwell and
+  /// hysteresis below keep the target from flickering, and a 0.05 s filter
+  /// only delayed the evidence by 1 to 2 frames, which on the tuning
+  /// sessions cost the avatar more (wrong neighbours held longer: HE / VE /
+  /// PE differences +0.21 / +0.22 / +0.39 with it, +0.08 / +0.16 / +0.29
+  /// without).
+  float evidence_time_constant_s = 0.0f;
   float velocity_time_constant_s = 0.05f;
 
-  float switch_probability = 0.4f;        ///< reaching: the leader needs this
+  /// Reaching: the leader needs this. Lower is earlier: a target held from
+  /// the reach's start costs the avatar less than a later one, and a wrong
+  /// early pick is corrected by the next frames (a more conservative rule,
+  /// 0.5 to 0.7 or a longer dwell, measured worse on every figure).
+  float switch_probability = 0.3f;
   float switch_margin = 0.1f;             ///< over the current target's probability
-  float dwell_s = 0.033f;                 ///< for this long (one frame at 30 fps: the evidence is filtered already)
+  float dwell_s = 0.033f;                 ///< for this long (one frame at 30 fps; two measured worse)
   float hold_switch_probability = 0.8f;   ///< holding still: stronger evidence
   float hold_dwell_s = 0.15f;             ///< for longer
   float settle_s = 0.3f;                  ///< the first this long of a hold counts as the reach's end (its ray is the best yet)
@@ -260,17 +278,21 @@ class TargetInference {
     if (first) {
       started_ = true;
       velocity_.setZero();
+      acceleration_.setZero();
       elevation_rate_ = 0.0f;
       head_rate_.setZero();
     } else {
       const float dt = dt_frame;
       if (dt > 0.5f) {  // a gap: rates from before it mean nothing
         velocity_.setZero();
+        acceleration_.setZero();
         elevation_rate_ = 0.0f;
         head_rate_.setZero();
       } else {
         const float a = dt / (s.velocity_time_constant_s + dt);
+        const Eigen::Vector3f last_velocity = velocity_;
         velocity_ += a * ((fingertip_world - last_tip_) / dt - velocity_);
+        acceleration_ += a * ((velocity_ - last_velocity) / dt - acceleration_);
         elevation_rate_ += a * ((elevation - last_elevation_) / dt - elevation_rate_);
         const Eigen::Vector2f head_now(head_yaw, head_pitch);
         head_rate_ += a * ((head_now - last_head_) / dt - head_rate_);
@@ -297,8 +319,11 @@ class TargetInference {
     output_.phase = phase;
 
     // Evidence per candidate.
+    // Decelerating, a reach stops about v^2 / 2a further on.
+    const float a_along = speed > 1e-4f ? acceleration_.dot(velocity_) / speed : 0.0f;
+    const float stop_s = s.lookahead_stops && a_along < 0.0f ? speed / (-2.0f * a_along) : 1e30f;
     const Eigen::Vector3f tip_ahead =
-        phase == MotionPhase::reaching ? Eigen::Vector3f(fingertip_world + s.lookahead_s * velocity_) : fingertip_world;
+        phase == MotionPhase::reaching ? Eigen::Vector3f(fingertip_world + std::min(s.lookahead_s, stop_s) * velocity_) : fingertip_world;
     const Eigen::Vector3f ray = (tip_ahead - eye).normalized();
     const Eigen::Vector2f head_ahead = last_head_ + s.head_lookahead_s * head_rate_;
     // The EFRC means little while the arm hangs: its weight grows with elevation.
@@ -329,12 +354,13 @@ class TargetInference {
       const float distance = std::max(to_object.norm(), 1e-3f);
       // Angle off the ray, less part of the object's angular size (a big
       // object is met off-centre).
+      const bool touch_only = c.touchable && !c.pointable;
       const float off_ray = std::acos(std::clamp(ray.dot(to_object) / distance, -1.0f, 1.0f));
       const float radius = std::atan(0.5f * c.mean_half_extent / distance);
       const float ray_term = std::max(0.0f, off_ray - radius) / ray_sigma;
       // A touch ends with the fingertip on the object, not short of it.
       const float depth_term =
-          c.touchable && !c.pointable ? std::max(0.0f, distance - c.mean_half_extent - tip_distance) / depth_sigma : 0.0f;
+          touch_only ? std::max(0.0f, distance - c.mean_half_extent - tip_distance) / depth_sigma : 0.0f;
       // The head-turn cue, in the root frame: the head turns a share of the way.
       const Eigen::Vector3f o_root = world_to_root * (c.position_world - head_world.position);
       const float o_yaw = std::atan2(o_root.x(), o_root.z());
@@ -492,7 +518,8 @@ class TargetInference {
 
   bool started_ = false;
   double last_time_ = 0.0;
-  Eigen::Vector3f last_tip_ = Eigen::Vector3f::Zero(), velocity_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f last_tip_ = Eigen::Vector3f::Zero(), velocity_ = Eigen::Vector3f::Zero(),
+                  acceleration_ = Eigen::Vector3f::Zero();
   float last_elevation_ = 0.0f, elevation_rate_ = 0.0f;
   Eigen::Vector2f last_head_ = Eigen::Vector2f::Zero(), head_rate_ = Eigen::Vector2f::Zero();
 

@@ -7,9 +7,13 @@
 // avatar's HE / VE / PE with either targets.
 //
 // usage: scene_eval MANIFEST.json [--check] [--glide=N] [--eye=center|right|left] [--avatar-bound=X]
-//                   [--oracle-delay=S] [--set=name=value ...]
+//                   [--oracle-delay=S] [--set=name=value ...] [--motions-csv=FILE]
 // --check: exit 1 when a threshold fails; --glide: the TargetTransition frames
 // of the run on inferred targets (default: the engine's, as for the true targets).
+// --motions-csv: one row per completion state, the avatar's error differences
+// (inferred minus true) beside what the inference did in that motion (frames
+// holding the previous target, a wrong object, the true one; switches; how
+// late the true target came), to find where the differences come from.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -156,6 +160,7 @@ int main(int argc, char** argv) {
   int glide = -1;
   double avatar_bound = 0.5;  // |HE, VE difference| in degrees, |PE difference| in cm (issue 10: 0.5)
   std::vector<std::string> overrides;  // --set=name=value for tuning the InferenceSettings
+  std::string motions_csv;
   // --oracle-delay=S: replace the inference by the true target given S seconds
   // after the motion's Gaze (or Transition) starts: what a perfect but late
   // inference would give.
@@ -169,6 +174,7 @@ int main(int argc, char** argv) {
     if (arg == "--check") check = true;
     else if (arg.rfind("--avatar-bound=", 0) == 0) avatar_bound = std::atof(arg.c_str() + 15);
     else if (arg.rfind("--set=", 0) == 0) overrides.push_back(arg.substr(6));
+    else if (arg.rfind("--motions-csv=", 0) == 0) motions_csv = arg.substr(14);
     else if (arg.rfind("--oracle-delay=", 0) == 0) oracle_delay = std::atof(arg.c_str() + 15);
     else if (arg.rfind("--glide=", 0) == 0) glide = std::atoi(arg.c_str() + 8);
     else if (arg == "--eye=right") eye = deixis::scene::Eye::right;
@@ -207,6 +213,18 @@ int main(int argc, char** argv) {
     trace_t1 = std::atof(t.substr(b + 1).c_str());
   }
   int n_objects_min = 1000, n_objects_max = 0, close_pairs = 0;
+  FILE* motions_out = nullptr;
+  if (!motions_csv.empty()) {
+    motions_out = std::fopen(motions_csv.c_str(), "w");
+    if (!motions_out) {
+      std::fprintf(stderr, "%s: cannot write\n", motions_csv.c_str());
+      return 2;
+    }
+    // frames_*: from the motion's start (Gaze or Transition) to the completion.
+    std::fprintf(motions_out,
+                 "session,time,action,two_target,dHE,dVE,dPE,motion_s,frames_previous,frames_wrong,frames_true,"
+                 "switches,lead_s,true_held_s,wrong_objects_before,right,pattern\n");
+  }
   for (const auto& entry : manifest) {
     const std::string session = entry.at("session").get<std::string>();
     const auto user_room = deixis::scene::load_room(entry.at("user_room").get<std::string>());
@@ -239,6 +257,10 @@ int main(int argc, char** argv) {
       const auto eq = o.find('=');
       const std::string name = o.substr(0, eq);
       const float v = std::strtof(o.c_str() + eq + 1, nullptr);
+      if (name == "lookahead_stops") {
+        settings.lookahead_stops = v != 0.0f;
+        continue;
+      }
       float* field = name == "switch_probability" ? &settings.switch_probability
                      : name == "switch_margin" ? &settings.switch_margin
                      : name == "dwell_s" ? &settings.dwell_s
@@ -253,6 +275,13 @@ int main(int argc, char** argv) {
                      : name == "evidence_time_constant_s" ? &settings.evidence_time_constant_s
                      : name == "still_speed_mps" ? &settings.still_speed_mps
                      : name == "settle_s" ? &settings.settle_s
+                     : name == "velocity_time_constant_s" ? &settings.velocity_time_constant_s
+                     : name == "head_share_yaw" ? &settings.head_share_yaw
+                     : name == "head_share_pitch" ? &settings.head_share_pitch
+                     : name == "reach_near_m" ? &settings.reach_near_m
+                     : name == "reach_far_m" ? &settings.reach_far_m
+                     : name == "touch_depth_sigma_m" ? &settings.touch_depth_sigma_m
+                     : name == "retract_rate_deg_s" ? &settings.retract_rate_deg_s
                      : name == "head_lookahead_s" ? &settings.head_lookahead_s
                      : name == "idle_elevation_deg" ? &settings.idle_elevation_deg
                      : name == "head_share_spread" ? &settings.head_share_spread
@@ -277,6 +306,7 @@ int main(int argc, char** argv) {
     if (glide >= 0) inferred_config.target_transition.transition_frames = glide;
     deixis::Retargeter truth(model.model, config), inferred(model.model, inferred_config);
     std::vector<std::string> held(frames.size());
+    std::vector<char> switched(frames.size(), 0);
     double oracle_start = -1.0;
     Vector3f oracle_user = Vector3f::Zero(), oracle_avatar = Vector3f::Zero();
     std::vector<std::string> action(frames.size());
@@ -295,6 +325,7 @@ int main(int argc, char** argv) {
       }
       action[k] = r.has_target ? (r.action == deixis::DeicticAction::touching ? "touching" : "pointing") : "";
       if (r.switched) {
+        switched[k] = 1;
         ++T.switches;
         const bool idle_or_hold = f.state == "Idle" || f.state == "Hold";
         if (idle_or_hold && (f.state == "Idle" || held[k] != f.true_object)) ++T.false_switches;
@@ -345,6 +376,40 @@ int main(int argc, char** argv) {
       if (start > 0) --start;
       while (start > 0 && frames[start - 1].state == frames[start].state) --start;
       ++T.motions;
+      if (motions_out) {
+        const std::string previous = held[start];
+        int n_prev = 0, n_wrong = 0, n_true = 0, n_sw = 0, wrong_before = 0;
+        for (std::size_t j = start + 1; j <= k; ++j) {
+          n_sw += switched[j];
+          if (held[j] == f.true_object) ++n_true;
+          else if (held[j] == previous) ++n_prev;
+          else ++n_wrong;
+        }
+        // Distinct wrong objects held before the true one (neighbour holds).
+        std::string last_wrong;
+        for (std::size_t j = start + 1; j <= k; ++j)
+          if (held[j] != f.true_object && held[j] != previous && held[j] != last_wrong) {
+            ++wrong_before;
+            last_wrong = held[j];
+          }
+        // The held objects in order, run-length coded: P the previous
+        // target, W a wrong one, T the true one; e.g. P12W4T20.
+        std::string pattern;
+        for (std::size_t j = start + 1; j <= k;) {
+          std::size_t e = j;
+          while (e <= k && held[e] == held[j]) ++e;
+          pattern += held[j] == f.true_object ? 'T' : (held[j] == previous ? 'P' : 'W');
+          pattern += std::to_string(e - j);
+          j = e;
+        }
+        const bool touching = f.true_action == "touching";
+        std::fprintf(motions_out, "%s,%.3f,%s,%d,%.4f,%.4f,%.4f,%.3f,%d,%d,%d,%d,%.3f,%.3f,%d,%d,%s\n", session.c_str(),
+                     f.time, f.true_action.c_str(), frames[start].state == "Transition" ? 1 : 0,
+                     touching ? 0.0 : one_inferred.HE() - one_truth.HE(), touching ? 0.0 : one_inferred.VE() - one_truth.VE(),
+                     touching ? one_inferred.PE() - one_truth.PE() : 0.0, f.time - frames[start].time, n_prev, n_wrong,
+                     n_true, n_sw, right ? frames[first_held].time - frames[start].time : -1.0,
+                     right ? f.time - frames[first_held].time : 0.0, wrong_before, right ? 1 : 0, pattern.c_str());
+      }
       if (!right) continue;
       std::size_t first = k;
       while (first > 0 && held[first - 1] == f.true_object) --first;
@@ -354,6 +419,7 @@ int main(int argc, char** argv) {
       if (f.time - frames[first].time >= 0.3 - 1e-6) ++T.stable_03;
     }
   }
+  if (motions_out) std::fclose(motions_out);
   std::sort(T.leads.begin(), T.leads.end());
   const double median_lead = T.leads.empty() ? NAN : T.leads[T.leads.size() / 2];
   const double p_object = 100.0 * T.object_right / std::max(1, T.completions);
