@@ -97,7 +97,11 @@ struct InferenceSettings {
   /// PE differences +0.21 / +0.22 / +0.39 with it, +0.08 / +0.16 / +0.29
   /// without).
   float evidence_time_constant_s = 0.0f;
-  float velocity_time_constant_s = 0.05f;
+  /// Low-pass of the fingertip velocity (and acceleration) and the head's
+  /// turn rate. 0.03 s (from 0.05) picks the reach's heading up a frame
+  /// sooner; tuned on sessions with about 1 mm of tracker noise plus tremor,
+  /// a noisier tracker may want more.
+  float velocity_time_constant_s = 0.03f;
 
   /// Reaching: the leader needs this. Lower is earlier: a target held from
   /// the reach's start costs the avatar less than a later one, and a wrong
