@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <memory>
+#include <tuple>
 
 #include "scene/target_inference.hpp"
 #include "support/alloc_counter.hpp"
@@ -272,4 +273,55 @@ TEST_CASE("the example rooms give the demo session's own targets at its completi
     CHECK(r.match == (std::string(r.user_object_id) == "lamp" ? MatchKind::by_label : MatchKind::by_id));
   }
   CHECK(completions == 5);
+}
+
+// A hand rising straight to the lower of two touchables 6 cm apart (5.2 deg
+// seen from the eyes), the head turned towards their midpoint: over the
+// reach's last part a fixed 0.15 s lookahead puts the fingertip past its
+// end, towards the upper one; lookahead_stops keeps the extrapolation at the
+// deceleration's stop (InferenceSettings), so the upper one is less likely.
+// (On this clean straight reach the heading cue keeps the lower one chosen
+// either way; in the generated sessions' curved, noisy reaches the fixed
+// lookahead did flip some touches to the neighbour: scene/README.md.)
+TEST_CASE("a decelerating reach is extrapolated no further than its end", "[scene][inference]") {
+  Room user_room, avatar_room;
+  const Vector3f lower(0.15f, -0.35f, 0.38f), upper(0.15f, -0.29f, 0.38f);
+  user_room.objects = {object("lower", lower, true, 0.015f), object("upper", upper, true, 0.015f)};
+  avatar_room.objects = user_room.objects;
+  const Vector3f rest(0.2f, -0.75f, 0.05f);
+  // The head turned 70 % / 60 % towards the midpoint of the two: no help.
+  const Vector3f mid = 0.5f * (lower + upper);
+  const float yaw = 0.7f * std::atan2(mid.x(), mid.z());
+  const float pitch = 0.6f * std::atan2(mid.y(), std::hypot(mid.x(), mid.z()));
+  Pose head;
+  head.rotation = Eigen::Quaternionf(testing::look_rotation(
+      Vector3f(std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw))));
+  const auto run = [&](bool stops) {
+    InferenceSettings settings;
+    settings.dominant_eye = Eye::center;
+    settings.lookahead_stops = stops;
+    TargetInference inference;
+    REQUIRE(inference.configure(settings, user_room, avatar_room));
+    const double fps = 30.0, idle = 0.5, reach = 0.8;
+    int upper_frames_late = 0;
+    float upper_p = 0.0f;
+    std::string at_end;
+    for (int k = 0; k < int((idle + reach + 0.5) * fps); ++k) {
+      const double t = k / fps;
+      const float u = float(testing::minimum_jerk((t - idle) / reach));
+      const InferredTarget& r = inference.update(t, head, rest + u * (lower - rest));
+      const double tau = (t - idle) / reach;
+      if (tau >= 0.6 && tau <= 1.0 && std::string(r.user_object_id) == "upper") ++upper_frames_late;
+      if (tau >= 0.8 && tau <= 1.0) upper_p = std::max(upper_p, inference.probability(1));
+      if (tau <= 1.0) at_end = r.user_object_id;
+    }
+    return std::make_tuple(upper_frames_late, at_end, upper_p);
+  };
+  const auto with_stop = run(true), fixed = run(false);
+  INFO("upper held over the last 40 % of the reach " << std::get<0>(with_stop) << " frames, its probability over the last 20 % up to "
+                                                      << std::get<2>(with_stop) << " with the stop; " << std::get<0>(fixed)
+                                                      << " frames, up to " << std::get<2>(fixed) << " with the fixed lookahead");
+  CHECK(std::get<1>(with_stop) == "lower");
+  CHECK(std::get<0>(with_stop) == 0);
+  CHECK(std::get<2>(with_stop) < std::get<2>(fixed) - 0.05f);  // measured 0.32 and 0.43
 }
