@@ -71,7 +71,7 @@ struct InferenceSettings {
 
   float ray_sigma_deg = 3.0f;        ///< spread of the EFRC cue with the hand still
   float ray_sigma_per_speed = 6.0f;  ///< plus this many degrees per m/s of fingertip speed (a moving ray is a guess)
-  float heading_sigma_deg = 8.0f;    ///< spread of the reach-heading cue (the hand's path bends; 12 measured worse on the tuning sessions, 6 no better)
+  float heading_sigma_deg = 8.0f;    ///< spread of the reach-heading cue (the hand's path bends; 12 measured worse on the tuning sessions, 6 mixed)
   float heading_floor_m = 0.02f;     ///< the heading cue's spread near the end point
   float reach_near_m = 0.3f;         ///< pointing: the fingertip ends this far from the eye at least
   float reach_far_m = 0.9f;          ///< and at most (times user_scale)
