@@ -33,7 +33,8 @@ void usage(std::FILE* out) {
                "       deixis devices replay CAPTURE [--json]\n"
                "       deixis devices replay --poses OUT.csv [--stations FILE.json] CAPTURE\n"
                "       deixis devices replay --session OUT.csv --head SERIAL --wrist SERIAL\n"
-               "                             --user-target X,Y,Z --avatar-target X,Y,Z [--stations FILE] CAPTURE\n"
+               "                             --user-target X,Y,Z --avatar-target X,Y,Z [--stations FILE]\n"
+               "                             [--wrist-offset X,Y,Z[,QX,QY,QZ,QW]] [--head-offset ...] CAPTURE\n"
                "       deixis devices track --stations FILE.json --poses OUT.csv [--seconds N]\n"
                "  list     connected Lighthouse devices (ids, serials, models); --all: every HID device\n"
                "  record   raw input reports of any HID device to OUT (deixis raw HID recording);\n"
@@ -45,7 +46,10 @@ void usage(std::FILE* out) {
                "           --poses: every device's pose stream (devices/README.md, 'Pose CSV'), solved\n"
                "           from the light against the base stations of FILE (default CAPTURE.json)\n"
                "           --session: a session CSV for 'deixis retarget' (head and wrist devices by\n"
-               "           serial, 30 fps, model convention; targets fixed, in the model convention)\n"
+               "           serial, 30 fps, model convention; targets fixed, in the model convention);\n"
+               "           --wrist-offset: the wrist in the wrist tracker's frame, --head-offset: the head\n"
+               "           (between the eyes) in the head device's frame; metres, within 0.5 m, and an\n"
+               "           optional unit quaternion (default identity)\n"
                "  track    the same pose stream live from the connected Lighthouse devices, until N s\n"
                "           or Ctrl-C\n");
 }
@@ -219,6 +223,39 @@ bool parse_vec3(const char* text, Eigen::Vector3f& out) {
   return *end == '\0';
 }
 
+// A mounting offset "X,Y,Z[,QX,QY,QZ,QW]": metres, within 0.5 m (the service
+// config's limit for head_offset / wrist_offset), a unit quaternion (norm
+// within 1e-3 of 1, then normalised; default identity). Empty on success,
+// else why, for a message naming the option.
+std::string parse_offset(const char* text, Pose& out) {
+  if (!text || !*text) return "needs X,Y,Z[,QX,QY,QZ,QW] (metres, quaternion x y z w)";
+  double v[7] = {0, 0, 0, 0, 0, 0, 1};
+  int n = 0;
+  const char* p = text;
+  for (;;) {
+    char* end = nullptr;
+    const double x = std::strtod(p, &end);
+    if (end == p || n >= 7) return "needs X,Y,Z[,QX,QY,QZ,QW] (metres, quaternion x y z w)";
+    if (!std::isfinite(x)) return "values must be finite";
+    v[n++] = x;
+    if (*end == '\0') break;
+    if (*end != ',') return "needs X,Y,Z[,QX,QY,QZ,QW] (metres, quaternion x y z w)";
+    p = end + 1;
+  }
+  if (n != 3 && n != 7) return "needs 3 numbers (X,Y,Z) or 7 (X,Y,Z,QX,QY,QZ,QW), not " + std::to_string(n);
+  const Eigen::Vector3d position(v[0], v[1], v[2]);
+  if (position.norm() > 0.5) return "an offset of more than 0.5 m is not a mounting";
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (std::fabs(q.norm() - 1.0) > 1e-3) {
+    char b[96];
+    std::snprintf(b, sizeof b, "not a unit quaternion (norm %.6g)", q.norm());
+    return b;
+  }
+  out.position = position;
+  out.rotation = q.normalized();
+  return {};
+}
+
 const DevicePoses* find_device(const PoseReplay& r, const std::string& serial) {
   for (const DevicePoses& d : r.devices)
     if (d.serial == serial) return &d;
@@ -262,7 +299,8 @@ std::string session_csv(const std::vector<TrackingFrame>& frames, const Eigen::V
 
 int run_pose_replay(const std::string& path, const std::string& stations, const std::string& poses_out,
                     const std::string& session_out, const std::string& head_serial, const std::string& wrist_serial,
-                    const Eigen::Vector3f& user_target, const Eigen::Vector3f& avatar_target) {
+                    const Eigen::Vector3f& user_target, const Eigen::Vector3f& avatar_target, const Pose& wrist_offset,
+                    const Pose& head_offset) {
   auto replay = replay_poses(path, stations);
   if (!replay) {
     std::fprintf(stderr, "deixis devices replay: %s\n", replay.status.message().c_str());
@@ -291,7 +329,10 @@ int run_pose_replay(const std::string& path, const std::string& stations, const 
                    (!head ? head_serial : wrist_serial).c_str(), path.c_str());
       return 2;
     }
-    const auto frames = frames_from_poses(head->poses, wrist->poses);
+    TrackingSourceSettings settings;
+    settings.frames.tracker_to_wrist = wrist_offset;
+    settings.device_to_head = head_offset;
+    const auto frames = frames_from_poses(head->poses, wrist->poses, settings);
     std::size_t written = 0;
     const std::string text = session_csv(frames, user_target, avatar_target, written);
     if (written == 0) {
@@ -311,7 +352,8 @@ int run_replay(int argc, char** argv) {
   bool json = false;
   std::string path, poses_out, stations, session_out, head_serial, wrist_serial;
   Eigen::Vector3f user_target = Eigen::Vector3f::Zero(), avatar_target = Eigen::Vector3f::Zero();
-  bool have_user_target = false, have_avatar_target = false;
+  bool have_user_target = false, have_avatar_target = false, have_offset = false;
+  Pose wrist_offset, head_offset;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -328,6 +370,10 @@ int run_replay(int argc, char** argv) {
       if (!parse_vec3(value(), user ? user_target : avatar_target))
         return bad_usage("replay: " + a + " needs X,Y,Z in metres");
       (user ? have_user_target : have_avatar_target) = true;
+    } else if (a == "--wrist-offset" || a == "--head-offset") {
+      if (const std::string why = parse_offset(value(), a == "--wrist-offset" ? wrist_offset : head_offset); !why.empty())
+        return bad_usage("replay: " + a + ": " + why);
+      have_offset = true;
     } else if (!a.empty() && a[0] == '-') {
       return bad_usage("replay: unknown option '" + a + "'");
     } else if (path.empty()) {
@@ -343,9 +389,10 @@ int run_replay(int argc, char** argv) {
     return bad_usage("replay: --json cannot be combined with --poses or --session");
   if (!stations.empty() && poses_out.empty() && session_out.empty())
     return bad_usage("replay: --stations is used with --poses or --session");
+  if (have_offset && session_out.empty()) return bad_usage("replay: --wrist-offset and --head-offset are used with --session");
   if (!poses_out.empty() || !session_out.empty())
     return run_pose_replay(path, stations, poses_out, session_out, head_serial, wrist_serial, user_target,
-                           avatar_target);
+                           avatar_target, wrist_offset, head_offset);
   const CaptureSummary s = summarise_capture(path);
   if (!s.error.empty()) {
     std::fprintf(stderr, "deixis devices replay: %s\n", s.error.c_str());

@@ -1,8 +1,12 @@
 // `deixis devices`: exit codes, the no-device message, and replay --json keys.
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 #include <catch2/catch.hpp>
@@ -28,6 +32,49 @@ Run run(const std::string& args) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+// Just enough quaternion algebra for the offset check (this test links no Eigen).
+struct Q {
+  double w, x, y, z;
+};
+struct V {
+  double x, y, z;
+};
+Q mul(const Q& a, const Q& b) {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+Q unit(const Q& q) {
+  const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  return {q.w / n, q.x / n, q.y / n, q.z / n};
+}
+V rotate(const Q& q, const V& v) {
+  const Q r = mul(mul(q, {0.0, v.x, v.y, v.z}), {q.w, -q.x, -q.y, -q.z});
+  return {r.x, r.y, r.z};
+}
+double distance(const V& a, const V& b) { return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z)); }
+double angle_between(const Q& a, const Q& b) {
+  const double d = std::fabs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z);
+  return 2.0 * std::acos(std::min(1.0, d));
+}
+
+// A session CSV's rows as numbers (header skipped).
+std::vector<std::vector<double>> read_rows(const fs::path& path) {
+  std::vector<std::vector<double>> rows;
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  REQUIRE(f);
+  char line[1024];
+  REQUIRE(std::fgets(line, sizeof line, f));
+  while (std::fgets(line, sizeof line, f)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(std::strtod(cell.c_str(), nullptr));
+    rows.push_back(row);
+  }
+  std::fclose(f);
+  return rows;
 }
 
 }  // namespace
@@ -94,7 +141,8 @@ TEST_CASE("deixis devices replay --poses / --session and track: usage and errors
   for (const char* args : {"devices replay --poses", "devices replay --session s.csv x.pcap",
                            "devices replay --session s.csv --head A --wrist B --user-target 1,2 --avatar-target 0,0,0 x",
                            "devices replay --json --poses p.csv x", "devices replay --stations f.json x",
-                           "devices track", "devices track --stations f.json", "devices track --poses p.csv --seconds -1"}) {
+                           "devices track", "devices track --stations f.json", "devices track --poses p.csv --seconds -1",
+                           "devices replay --poses p.csv --wrist-offset 0,0,0.1 x"}) {
     INFO(args);
     const Run r = run(args);
     CHECK(r.status == 2);
@@ -148,5 +196,81 @@ TEST_CASE("deixis devices replay --poses writes the pose stream; --session feeds
                           " --head NOPE --wrist LHR-BAB3D7B1 --user-target 0,1,2 --avatar-target 1,1,2 " + capture.string());
   CHECK(unknown.status == 2);
   CHECK_THAT(unknown.out, Catch::Contains("NOPE"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("deixis devices replay --session: --wrist-offset and --head-offset move the wrist and head columns") {
+  // Limits as the service config applies them, errors naming the option.
+  const char* base = "devices replay --session s.csv --head A --wrist B --user-target 0,0,0 --avatar-target 0,0,0 ";
+  const std::pair<const char*, const char*> bad[] = {
+      {"--wrist-offset 0.6,0,0", "--wrist-offset: an offset of more than 0.5 m is not a mounting"},
+      {"--head-offset 0,0.4,0.4", "--head-offset: an offset of more than 0.5 m is not a mounting"},
+      {"--wrist-offset 0,0,0,0,0,0,2", "--wrist-offset: not a unit quaternion"},
+      {"--head-offset 0,0,0,1,1,0,0", "--head-offset: not a unit quaternion"},
+      {"--wrist-offset 0,0", "--wrist-offset: needs 3 numbers"},
+      {"--wrist-offset 0,0,0,0,0", "--wrist-offset: needs 3 numbers"},
+      {"--wrist-offset 0,0,x", "--wrist-offset: needs X,Y,Z"},
+      {"--wrist-offset nan,0,0", "--wrist-offset: values must be finite"},
+      {"--wrist-offset", "--wrist-offset: needs X,Y,Z"}};
+  for (const auto& [args, message] : bad) {
+    INFO(args);
+    const Run r = run(std::string(base) + args + " x.pcap");
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains(message));
+  }
+
+  const fs::path capture = fs::path(DEIXIS_SHARED_DIR) / "fixtures" / "vive" / "tracker-cal-attempt.pcap.gz";
+  if (!fs::exists(capture)) {
+    WARN("no capture at " << capture << "; offset part not run");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / "deixis_cli_offsets";
+  fs::create_directories(dir);
+  const std::string common = " --head LHR-BAB3D7B1 --wrist LHR-BAB3D7B1 --user-target 0,1,2 --avatar-target 1,1,2 ";
+  auto session = [&](const std::string& name, const std::string& options) {
+    const fs::path out = dir / name;
+    const Run r = run("devices replay --session " + out.string() + common + options + " " + capture.string());
+    INFO(r.out);
+    REQUIRE(r.status == 0);
+    return read_rows(out);
+  };
+  const auto plain = session("plain.csv", "");
+  // Tracking-space offsets (OpenVR, right-handed); the session is in the model
+  // convention, which negates z (and the x, y of quaternions): M = diag(1, 1, -1).
+  const V m_o{0.1, 0.02, 0.05};  // M (0.1, 0.02, -0.05)
+  // A quarter turn about the tracker's x axis, and the same in the model convention (M R M).
+  const double h = std::sqrt(0.5);
+  const Q m_r_off{h, -h, 0.0, 0.0};
+  const auto shifted = session("wrist.csv", "--wrist-offset 0.1,0.02,-0.05");
+  const auto turned = session("wrist_rot.csv", "--wrist-offset 0.1,0.02,-0.05,0.70710678,0,0,0.70710678");
+  const auto head = session("head.csv", "--head-offset 0.1,0.02,-0.05");
+  REQUIRE(plain.size() > 100);
+  REQUIRE(shifted.size() == plain.size());
+  REQUIRE(turned.size() == plain.size());
+  REQUIRE(head.size() == plain.size());
+  // Columns: 0 frame, 1 time, 2-4 head p, 5-8 head q (x y z w), 9-11 hand p, 12-15 hand q, 16-18 tip.
+  auto quat = [](const std::vector<double>& row, int c) { return unit(Q{row[c + 3], row[c], row[c + 1], row[c + 2]}); };
+  auto vec = [](const std::vector<double>& row, int c) { return V{row[c], row[c + 1], row[c + 2]}; };
+  auto plus = [](const V& a, const V& b) { return V{a.x + b.x, a.y + b.y, a.z + b.z}; };
+  double worst_p = 0.0, worst_q = 0.0, worst_head = 0.0, worst_still = 0.0;
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    const Q q_hand = quat(plain[i], 12);
+    // A pure translation: the wrist moves by the tracker's rotation times it; its rotation stays.
+    const V expected = plus(vec(plain[i], 9), rotate(q_hand, m_o));
+    worst_p = std::max(worst_p, distance(vec(shifted[i], 9), expected));
+    worst_q = std::max(worst_q, angle_between(quat(shifted[i], 12), q_hand));
+    // With a rotation too: the same position, the rotation composed on the tracker's side.
+    worst_p = std::max(worst_p, distance(vec(turned[i], 9), expected));
+    worst_q = std::max(worst_q, angle_between(quat(turned[i], 12), mul(q_hand, m_r_off)));
+    // The head offset moves the head columns the same way and leaves the wrist alone.
+    const V head_expected = plus(vec(plain[i], 2), rotate(quat(plain[i], 5), m_o));
+    worst_head = std::max(worst_head, distance(vec(head[i], 2), head_expected));
+    worst_still = std::max(worst_still, distance(vec(head[i], 9), vec(plain[i], 9)));
+  }
+  CHECK(worst_still < 1e-5);
+  // The CSV prints 6 decimals; the frames interpolate between still poses.
+  CHECK(worst_p < 2e-5);
+  CHECK(worst_q < 1e-4);
+  CHECK(worst_head < 2e-5);
   fs::remove_all(dir);
 }
