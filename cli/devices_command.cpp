@@ -1,5 +1,5 @@
-// deixis devices list | record | replay | track: Vive / HID device tools
-// (issues 5 and 12).
+// deixis devices list | record | replay | track | calibrate: Vive / HID
+// device tools (issues 5 and 12).
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -20,6 +20,7 @@
 #include "features/convention.hpp"
 #include "io/file_io.hpp"
 #include "devices/raw_recording.hpp"
+#include "devices/station_calibration.hpp"
 #include "devices/vive_driver.hpp"
 
 namespace {
@@ -36,6 +37,8 @@ void usage(std::FILE* out) {
                "                             --user-target X,Y,Z --avatar-target X,Y,Z [--stations FILE]\n"
                "                             [--wrist-offset X,Y,Z[,QX,QY,QZ,QW]] [--head-offset ...] CAPTURE\n"
                "       deixis devices track --stations FILE.json --poses OUT.csv [--seconds N]\n"
+               "       deixis devices calibrate [--seconds N] [--device SERIAL] [--stations FILE.json] OUT.json CAPTURE\n"
+               "       deixis devices calibrate --live [--seconds N] [--device SERIAL] [--stations FILE.json] OUT.json\n"
                "  list     connected Lighthouse devices (ids, serials, models); --all: every HID device\n"
                "  record   raw input reports of any HID device to OUT (deixis raw HID recording);\n"
                "           V and P in hexadecimal as lsusb prints them (28de or 0x28de); stops after N s\n"
@@ -51,7 +54,14 @@ void usage(std::FILE* out) {
                "           (between the eyes) in the head device's frame; metres, within 0.5 m, and an\n"
                "           optional unit quaternion (default identity)\n"
                "  track    the same pose stream live from the connected Lighthouse devices, until N s\n"
-               "           or Ctrl-C\n");
+               "           or Ctrl-C\n"
+               "  calibrate  base-station poses from one device lying still (a tracker or the headset):\n"
+               "           the first still segment of N s (default 3) of the device SERIAL (default the\n"
+               "           first with light); world origin at the device, z up from its accelerometer,\n"
+               "           y its forward axis on the floor; calibration terms from the stations' OOTX,\n"
+               "           else FILE.json (default CAPTURE.json if it exists); OUT.json is the format\n"
+               "           --stations reads. --live: from the connected device (N s still, plus up to\n"
+               "           20 s more for the stations' OOTX)\n");
 }
 
 int bad_usage(const std::string& why) {
@@ -529,6 +539,137 @@ int run_track(int argc, char** argv) {
   return 0;
 }
 
+void print_calibration(const StationCalibration& c, const std::string& out) {
+  std::printf("%s (%s): still segment %.2f-%.2f s, up in the model frame (%.4f, %.4f, %.4f), forward from the "
+              "head frame's %s\n",
+              c.serial.c_str(), c.model_number.c_str(), c.segment_start_s, c.segment_end_s, c.up_model.x(),
+              c.up_model.y(), c.up_model.z(), c.forward_from_y ? "+y" : "-z");
+  for (const CalibratedStation& s : c.stations) {
+    const Pose& p = s.station.station_world;
+    std::printf("  channel %2d id %10u: position (%.4f, %.4f, %.4f) m, %d of %d solves kept, spread %.2f mm / %.3f deg, "
+                "residual %.3f mrad, fcal from %s\n",
+                s.station.channel, static_cast<unsigned>(s.station.id), p.position.x(), p.position.y(), p.position.z(),
+                s.kept, s.solves, s.spread_m * 1e3, s.spread_rad * 180.0 / 3.14159265358979323846,
+                s.mean_rms_rad * 1e3, s.calibration_from_ootx ? "OOTX" : "the .json");
+  }
+  for (const std::string& n : c.notes) std::printf("  %s\n", n.c_str());
+  std::printf("%zu station%s written to %s\n", c.stations.size(), c.stations.size() == 1 ? "" : "s", out.c_str());
+}
+
+int calibration_exit(const StationCalibrationResult& r) {
+  std::fprintf(stderr, "deixis devices calibrate: %s\n", r.status.message().c_str());
+  // Unreadable input or no such device: 2, as the other subcommands; a
+  // recording that cannot calibrate (not still, no station): 1.
+  return r.failure == CalibrationFailure::none || r.failure == CalibrationFailure::device_not_found ? 2 : 1;
+}
+
+// Live: the one device (by serial, or the first Lighthouse device with light)
+// for N s of stillness plus time for the OOTX of every station seen.
+int run_calibrate_live(const std::string& serial, const std::string& stations_path, const std::string& out,
+                       const StationCalibrationSettings& settings) {
+  std::vector<BaseStation> fallback;
+  if (!stations_path.empty()) {
+    auto f = load_libsurvive_config(stations_path);
+    if (!f) {
+      std::fprintf(stderr, "deixis devices calibrate: %s\n", f.status.message().c_str());
+      return 2;
+    }
+    fallback = f.value;
+  }
+  std::string error;
+  const auto infos = enumerate_hid(0, 0, &error);
+  std::unique_ptr<HidapiDevice> device;
+  std::unique_ptr<ViveDriver> driver;
+  for (const auto& info : infos) {
+    if (!find_known_device(info.vendor_id, info.product_id)) continue;
+    std::string why;
+    auto dev = HidapiDevice::open(info, why);
+    if (!dev) continue;
+    auto drv = std::make_unique<ViveDriver>(*dev);
+    drv->initialise();
+    if (!drv->config() || drv->config()->sensor_count() == 0) continue;
+    if (!serial.empty() && drv->config()->serial != serial) continue;
+    if (info.product_id == 0x2101 || info.product_id == 0x2102) drv->select_watchman_light_mode(WatchmanLightMode::raw_mode1);
+    device = std::move(dev);
+    driver = std::move(drv);
+    break;
+  }
+  if (!driver) {
+    std::fprintf(stderr, "deixis devices calibrate: no Lighthouse device%s with a light-sensor configuration is connected\n",
+                 serial.empty() ? "" : (" with serial " + serial).c_str());
+    return 1;
+  }
+  std::printf("calibrating with %s (%s): keep it still\n", driver->config()->serial.c_str(),
+              driver->config()->model_number.c_str());
+  StationCalibrationRecorder rec(*driver->config(), settings);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const auto start = std::chrono::steady_clock::now();
+  const double limit = settings.still_seconds + 20.0;
+  HidReport r;
+  while (!g_stop) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Enough once N s have passed and every station seen has sent its OOTX (or the limit).
+    const std::uint32_t seen = rec.channels_seen();
+    if (t >= limit || (t >= settings.still_seconds + 1.0 && seen != 0 && (rec.channels_with_ootx() & seen) == seen)) break;
+    if (device->read_input(r, 10) != HidStatus::ok) continue;
+    rec.begin_report(r.time_ns);
+    driver->handle_input(r, rec);
+  }
+  const StationCalibrationResult res = rec.solve(fallback);
+  if (!res) return calibration_exit(res);
+  if (deixis::Status st = write_stations_file(calibrated_stations(res.value), out); !st) {
+    std::fprintf(stderr, "deixis devices calibrate: %s\n", st.message().c_str());
+    return 1;
+  }
+  print_calibration(res.value, out);
+  return 0;
+}
+
+int run_calibrate(int argc, char** argv) {
+  StationCalibrationSettings settings;
+  std::string serial, stations_path, out, capture;
+  bool live = false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (a == "--live") {
+      live = true;
+    } else if (a == "--device" || a == "--stations") {
+      if (!v || !*v) return bad_usage("calibrate: " + a + " needs a value");
+      (a == "--device" ? serial : stations_path) = v;
+      ++i;
+    } else if (a == "--seconds") {
+      char* end = nullptr;
+      const double s = v ? std::strtod(v, &end) : -1.0;
+      if (!v || *end != '\0' || !(s >= 0.5 && s <= 60.0))
+        return bad_usage("calibrate: --seconds needs a number of seconds from 0.5 to 60");
+      settings.still_seconds = s;
+      ++i;
+    } else if (!a.empty() && a[0] == '-') {
+      return bad_usage("calibrate: unknown option '" + a + "'");
+    } else if (out.empty()) {
+      out = a;
+    } else if (capture.empty()) {
+      capture = a;
+    } else {
+      return bad_usage("calibrate: more than OUT.json and CAPTURE given");
+    }
+  }
+  if (out.empty()) return bad_usage("calibrate: no output file given");
+  if (live && !capture.empty()) return bad_usage("calibrate: --live takes no capture");
+  if (!live && capture.empty()) return bad_usage("calibrate: no capture given (or --live)");
+  if (live) return run_calibrate_live(serial, stations_path, out, settings);
+  const StationCalibrationResult res = calibrate_from_capture(capture, serial, stations_path, settings);
+  if (!res) return calibration_exit(res);
+  if (deixis::Status st = write_stations_file(calibrated_stations(res.value), out); !st) {
+    std::fprintf(stderr, "deixis devices calibrate: %s\n", st.message().c_str());
+    return 1;
+  }
+  print_calibration(res.value, out);
+  return 0;
+}
+
 }  // namespace
 
 int run_devices(int argc, char** argv) {
@@ -542,5 +683,6 @@ int run_devices(int argc, char** argv) {
   if (sub == "record") return run_record(argc, argv);
   if (sub == "replay") return run_replay(argc, argv);
   if (sub == "track") return run_track(argc, argv);
+  if (sub == "calibrate") return run_calibrate(argc, argv);
   return bad_usage("unknown subcommand '" + sub + "'");
 }

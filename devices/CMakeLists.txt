@@ -31,6 +31,7 @@ set(DEIXIS_DEVICES_PARSER_SOURCES
   pose_filter.cpp
   light_tracker.cpp
   pose_replay.cpp
+  station_calibration.cpp
   tracking_source.cpp
   lh1_angles.cpp)
 

@@ -274,3 +274,55 @@ TEST_CASE("deixis devices replay --session: --wrist-offset and --head-offset mov
   CHECK(worst_head < 2e-5);
   fs::remove_all(dir);
 }
+
+TEST_CASE("deixis devices calibrate: usage, errors and a stations file that replay --stations takes") {
+  for (const char* args : {"devices calibrate", "devices calibrate out.json", "devices calibrate --live out.json x.pcap",
+                           "devices calibrate --seconds 0 out.json x.pcap", "devices calibrate --seconds abc out.json x",
+                           "devices calibrate --device", "devices calibrate --bogus out.json x", "devices calibrate a b c"}) {
+    INFO(args);
+    const Run r = run(args);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.out, Catch::Contains("deixis devices:"));
+  }
+  const Run missing = run("devices calibrate out.json /nonexistent/capture.pcap.gz");
+  CHECK(missing.status == 2);
+  CHECK_THAT(missing.out, Catch::Contains("/nonexistent/capture.pcap.gz"));
+  // Live with nothing connected (or no such serial): exit 1 with a message.
+  const Run live = run("devices calibrate --live --device NO-SUCH-SERIAL --seconds 1 out.json");
+  CHECK(live.status == 1);
+  CHECK_THAT(live.out, Catch::Contains("NO-SUCH-SERIAL"));
+
+  const fs::path vive = fs::path(DEIXIS_SHARED_DIR) / "fixtures" / "vive";
+  const fs::path capture = vive / "tracker-cal-attempt.pcap.gz";
+  if (!fs::exists(capture)) {
+    WARN("no capture at " << capture << "; capture part not run");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / "deixis_cli_calibrate";
+  fs::create_directories(dir);
+  const fs::path out = dir / "stations.json", poses = dir / "poses.csv";
+  // No such device in the capture: 2, naming it and the devices there are.
+  const Run nope = run("devices calibrate --device NOPE " + out.string() + " " + capture.string());
+  CHECK(nope.status == 2);
+  CHECK_THAT(nope.out, Catch::Contains("no device with serial 'NOPE'") && Catch::Contains("LHR-BAB3D7B1"));
+  // A capture shorter than the still segment asked for: 1.
+  const Run short_capture = run("devices calibrate --seconds 60 " + out.string() + " " +
+                                (vive / "tracker-gen2-wired-buttons.pcap.gz").string());
+  CHECK(short_capture.status == 1);
+  CHECK_THAT(short_capture.out, Catch::Contains("no still segment of 60.00 s"));
+  // A Lighthouse 1 device: no station this calibration can use: 1.
+  const Run lh1 = run("devices calibrate --device LHR-A824C054 " + out.string() + " " + (vive / "index-lhv1.pcap.gz").string());
+  CHECK(lh1.status == 1);
+  CHECK_THAT(lh1.out, Catch::Contains("no Lighthouse 2 station seen"));
+  CHECK_FALSE(fs::exists(out));
+  // The real thing: four stations, and the file is what --stations reads.
+  const Run r = run("devices calibrate " + out.string() + " " + capture.string());
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Catch::Contains("4 stations written to"));
+  const Run replay = run("devices replay --poses " + poses.string() + " --stations " + out.string() + " " + capture.string());
+  INFO(replay.out);
+  CHECK(replay.status == 0);
+  CHECK(fs::exists(poses));
+  fs::remove_all(dir);
+}

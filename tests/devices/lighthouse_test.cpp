@@ -18,6 +18,7 @@
 #include "devices/lighthouse_model.hpp"
 #include "devices/ootx.hpp"
 #include "devices/pose_filter.hpp"
+#include "devices/station_calibration.hpp"
 #include "devices/tracking_source.hpp"
 
 using namespace deixis::devices;
@@ -437,4 +438,115 @@ TEST_CASE("Tracking space: the z-up world becomes y-up; frames assemble from rea
   const double expected_up = 1.1 + 0.001 * ((f.time_s - 1.0) - 0.001) / 0.004;
   CHECK(f.right_wrist_world.position.y() == Approx(expected_up).margin(1e-6));
   CHECK(f.right_wrist_world.position.z() == Approx(-0.2).margin(1e-9));
+}
+
+namespace {
+
+// A still device seen by `truth` for `seconds`: syncs, hits (angle noise: a
+// random part per hit of sigma `noise_rad`, and a fixed part per sensor and
+// plane of sigma `bias_rad`) and 250 Hz IMU samples, into a calibration recorder.
+StationCalibrationResult calibrate_synthetic(const std::vector<BaseStation>& truth, const ViveConfig& config,
+                                             const Pose& object_world, double noise_rad, double bias_rad,
+                                             double seconds) {
+  LightPoseSolver model(LighthouseModelKind::lh2, truth, config.sensor_positions, config.sensor_normals);
+  StationCalibrationRecorder rec(config);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<double> bias(config.sensor_positions.size() * 2 * truth.size());
+  for (double& b : bias) b = bias_rad * gauss(rng);
+  struct Event {
+    std::uint64_t ticks;
+    int kind;  // 0 sync, 1 hit, 2 imu
+    LightSync sync;
+    LightPulse pulse;
+  };
+  std::vector<Event> events;
+  const double pi = 3.14159265358979323846;
+  for (std::size_t si = 0; si < truth.size(); ++si) {
+    const BaseStation& s = truth[si];
+    const double period = 48e6 / lh2_channel_rate_hz(s.channel);
+    for (double start = 1000.0 + 7919.0 * static_cast<double>(si); start < seconds * 48e6; start += period) {
+      const auto sync_ticks = static_cast<std::uint64_t>(start);
+      events.push_back({sync_ticks, 0, {static_cast<std::uint8_t>(s.channel), static_cast<std::uint32_t>(sync_ticks), false, false}, {}});
+      for (std::size_t k = 0; k < config.sensor_positions.size(); ++k) {
+        const Eigen::Vector3d x = object_world.apply(config.sensor_positions[k]);
+        const Eigen::Vector3d n = object_world.rotation * config.sensor_normals[k];
+        if (n.dot((s.station_world.position - x).normalized()) < 0.1) continue;
+        for (int plane = 0; plane < 2; ++plane) {
+          const double angle = model.predict(static_cast<int>(si), plane, x) + noise_rad * gauss(rng) +
+                               bias[(si * config.sensor_positions.size() + k) * 2 + static_cast<std::size_t>(plane)];
+          const double phase = angle + (plane == 0 ? 2.0 : 4.0) * pi / 3.0;
+          if (phase <= 0.0 || phase >= 2.0 * pi) continue;
+          LightPulse p;
+          p.channel = static_cast<std::uint8_t>(s.channel);
+          p.sensor = static_cast<std::uint8_t>(k);
+          const auto t = sync_ticks + static_cast<std::uint64_t>(std::llround(phase / (2.0 * pi) * period));
+          p.start_ticks = static_cast<std::uint32_t>(t);
+          events.push_back({t, 1, {}, p});
+        }
+      }
+    }
+  }
+  for (double t = 0.0; t < seconds; t += 1.0 / 250.0) events.push_back({static_cast<std::uint64_t>(t * 48e6), 2, {}, {}});
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.ticks < b.ticks; });
+  ImuSample imu;
+  imu.accel_imu = object_world.rotation.conjugate() * Eigen::Vector3d(0, 0, 9.80665);  // at rest: up, IMU = model frame
+  for (const Event& e : events) {
+    rec.begin_report(e.ticks * 1000 / 48);
+    if (e.kind == 0) rec.on_sync(e.sync);
+    else if (e.kind == 1) rec.on_light(e.pulse);
+    else {
+      imu.ticks = e.ticks;
+      imu.time_s = e.ticks / 48e6;
+      rec.on_imu(imu);
+    }
+  }
+  return rec.solve(truth);  // the fallback supplies the terms (no OOTX in this light)
+}
+
+}  // namespace
+
+TEST_CASE("Calibration: a still synthetic tracker gives back each station's pose relative to it") {
+  std::vector<BaseStation> truth = {station_at(3, {2.0, 2.0, 2.2}, {0, 0, 1}, true),
+                                    station_at(11, {-2.0, -1.5, 2.0}, {0, 0, 1}, true),
+                                    station_at(7, {1.5, -2.5, 2.4}, {0, 0, 1}, true)};
+  ViveConfig config;
+  config.serial = "SYNTH";
+  make_object(config.sensor_positions, config.sensor_normals);
+  Pose object_world;
+  object_world.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()) *
+                                             Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
+  object_world.position = {0.2, -0.1, 1.0};
+  const Eigen::Quaterniond model_from_world = object_world.rotation.conjugate();
+
+  struct Case {
+    double noise, bias, max_m, max_rad;
+  };
+  // Noise-free light still carries the device clock's tick (6.5 urad at 50 Hz) as a fixed error per sensor.
+  for (const Case c : {Case{0.0, 0.0, 2e-3, 1e-3}, Case{2e-4, 0.0, 1e-2, 5e-3}, Case{2e-4, 1e-4, 0.1, 0.035}}) {
+    const StationCalibrationResult r = calibrate_synthetic(truth, config, object_world, c.noise, c.bias, 4.0);
+    INFO(r.status.message());
+    REQUIRE(r);
+    REQUIRE(r.value.stations.size() == truth.size());
+    // Up: gravity in the model frame.
+    CHECK((r.value.up_model - model_from_world * Eigen::Vector3d::UnitZ()).norm() < 1e-9);
+    double worst_m = 0.0, worst_rad = 0.0, worst_height = 0.0;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      const CalibratedStation& s = r.value.stations[i];
+      const BaseStation* t = find_station(truth, s.station.channel);
+      REQUIRE(t);
+      // The station in the device's model frame, against the truth.
+      const Eigen::Vector3d p = model_from_world * (t->station_world.position - object_world.position);
+      const Eigen::Quaterniond q = model_from_world * t->station_world.rotation;
+      worst_m = std::max(worst_m, (s.station_model.position - p).norm());
+      worst_rad = std::max(worst_rad, s.station_model.rotation.angularDistance(q));
+      // The new world is z up: heights above the device are the truth's.
+      worst_height = std::max(worst_height, std::fabs(s.station.station_world.position.z() -
+                                                      (t->station_world.position.z() - object_world.position.z())));
+    }
+    std::printf("synthetic calibration, noise %.1e rad per hit, bias %.1e rad per sensor: station worst %.2f mm, %.3f deg; height worst %.2f mm\n",
+                c.noise, c.bias, worst_m * 1e3, worst_rad * 180.0 / 3.14159265358979, worst_height * 1e3);
+    CHECK(worst_m < c.max_m);
+    CHECK(worst_rad < c.max_rad);
+  }
 }

@@ -11,11 +11,13 @@
 #include <tuple>
 
 #include <catch2/catch.hpp>
+#include <Eigen/SVD>
 
 #include "devices/base_station.hpp"
 #include "devices/gzip_file.hpp"
 #include "devices/libsurvive_log.hpp"
 #include "devices/pose_replay.hpp"
+#include "devices/station_calibration.hpp"
 #include "devices/usbmon_capture.hpp"
 #include "devices/vive_driver.hpp"
 
@@ -313,5 +315,209 @@ TEST_CASE("Every Lighthouse 2 capture with base stations: static, smooth, gravit
       if (kind == TrackedPose::Kind::fused) CHECK(max_step < 0.02);
       CHECK(percentile(gravity, 0.5) < 2.0);
     }
+  }
+}
+
+namespace {
+
+// The rigid transform (rotation, translation) that best maps points a onto b (least squares, Kabsch).
+Pose fit_rigid(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ca += a[i];
+    cb += b[i];
+  }
+  ca /= static_cast<double>(a.size());
+  cb /= static_cast<double>(b.size());
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) h += (a[i] - ca) * (b[i] - cb).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
+  Pose out;
+  out.rotation = Eigen::Quaterniond(r).normalized();
+  out.position = cb - r * ca;
+  return out;
+}
+
+Pose inverse_pose(const Pose& p) {
+  Pose out;
+  out.rotation = p.rotation.conjugate();
+  out.position = -(out.rotation * p.position);
+  return out;
+}
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+}  // namespace
+
+TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json (every LH2 capture with stations)") {
+  struct Case {
+    const char* name;
+    int moved_channel;  // a station that stands elsewhere in the still segment than in the .json (-1: none)
+  };
+  // tracker-lh-move: channel 0 stands elsewhere for its first ~10 s (README), where the still segment is.
+  for (const Case c : {Case{"tracker-cal-attempt", -1}, Case{"tracker-lh-move", 0}, Case{"lh2_test_cal", -1}}) {
+    INFO(c.name);
+    const std::string capture = (kVive / (std::string(c.name) + ".pcap.gz")).string();
+    const StationCalibrationResult cal = calibrate_from_capture(capture, "", "");
+    INFO(cal.status.message());
+    REQUIRE(cal);
+    auto json = load_libsurvive_config(capture + ".json");
+    REQUIRE(json);
+    // The world is z up from the accelerometer and the device at its origin.
+    CHECK(cal.value.head_world.position.norm() < 1e-9);
+
+    // Pairs of stations (ours, the .json's) by channel.
+    std::vector<const BaseStation*> ours, theirs;
+    for (const CalibratedStation& s : cal.value.stations) {
+      const BaseStation* j = find_station(json.value, s.station.channel);
+      if (!j || !j->has_pose || s.station.channel == c.moved_channel) continue;
+      ours.push_back(&s.station);
+      theirs.push_back(j);
+    }
+    REQUIRE(ours.size() >= 2);
+    // Alignment-free: station-to-station distances and relative orientations.
+    double worst_d = 0.0, worst_rel = 0.0;
+    for (std::size_t i = 0; i < ours.size(); ++i)
+      for (std::size_t k = i + 1; k < ours.size(); ++k) {
+        const double d0 = (ours[i]->station_world.position - ours[k]->station_world.position).norm();
+        const double d1 = (theirs[i]->station_world.position - theirs[k]->station_world.position).norm();
+        worst_d = std::max(worst_d, std::fabs(d0 - d1));
+        const Eigen::Quaterniond r0 = ours[i]->station_world.rotation.conjugate() * ours[k]->station_world.rotation;
+        const Eigen::Quaterniond r1 = theirs[i]->station_world.rotation.conjugate() * theirs[k]->station_world.rotation;
+        worst_rel = std::max(worst_rel, angle_between(r0, r1));
+      }
+
+    // Poses over the whole capture with each set of stations.
+    const fs::path out = fs::temp_directory_path() / (std::string("deixis_calibration_") + c.name + ".json");
+    REQUIRE(write_stations_file(calibrated_stations(cal.value), out.string()));
+    auto with_ours = replay_poses(capture, out.string());
+    auto with_json = replay_poses(capture);
+    fs::remove(out);
+    REQUIRE(with_ours);
+    REQUIRE(with_json);
+    REQUIRE(with_ours.value.devices.size() == 1);
+    REQUIRE(with_json.value.devices.size() == 1);
+    // Our stations read back as written.
+    REQUIRE(with_ours.value.stations.size() == cal.value.stations.size());
+    for (std::size_t i = 0; i < cal.value.stations.size(); ++i) {
+      CHECK((with_ours.value.stations[i].station_world.position - cal.value.stations[i].station.station_world.position).norm() < 1e-8);
+      CHECK(with_ours.value.stations[i].channel == cal.value.stations[i].station.channel);
+    }
+
+    // The device's head pose in the .json's world during the still segment:
+    // the light solve nearest the median position (the device lies still).
+    Pose head_json;
+    {
+      std::vector<double> xs, ys, zs;
+      for (const TrackedPose& p : with_json.value.devices[0].poses)
+        if (p.kind == TrackedPose::Kind::light) {
+          xs.push_back(p.head_world.position.x());
+          ys.push_back(p.head_world.position.y());
+          zs.push_back(p.head_world.position.z());
+        }
+      REQUIRE(!xs.empty());
+      const Eigen::Vector3d median(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
+      // Orientation: the mean of the light solves' (sign-aligned to the first).
+      Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+      Eigen::Quaterniond first;
+      bool have_first = false;
+      for (const TrackedPose& p : with_json.value.devices[0].poses)
+        if (p.kind == TrackedPose::Kind::light) {
+          if (!have_first) first = p.head_world.rotation;
+          have_first = true;
+          sum += (first.dot(p.head_world.rotation) < 0 ? -1.0 : 1.0) * p.head_world.rotation.coeffs();
+        }
+      head_json.position = median;
+      head_json.rotation.coeffs() = sum.normalized();
+    }
+    // Two rigid transforms from our world to the .json's: (a) least squares
+    // over the station positions (with two stations, the device's position,
+    // our origin, is the third point); (b) through the device's own pose.
+    Pose json_from_ours;
+    {
+      std::vector<Eigen::Vector3d> a, b;
+      for (std::size_t i = 0; i < ours.size(); ++i) {
+        a.push_back(ours[i]->station_world.position);
+        b.push_back(theirs[i]->station_world.position);
+      }
+      if (ours.size() < 3) {
+        a.push_back(cal.value.head_world.position);
+        b.push_back(head_json.position);
+      }
+      json_from_ours = fit_rigid(a, b);
+    }
+    const Pose json_from_ours_device = head_json * inverse_pose(cal.value.head_world);
+    double worst_p = 0.0, worst_q = 0.0;
+    std::string per_station;
+    for (std::size_t i = 0; i < ours.size(); ++i) {
+      const Pose mapped = json_from_ours * ours[i]->station_world;
+      const double dp = (mapped.position - theirs[i]->station_world.position).norm();
+      const double dq = angle_between(mapped.rotation, theirs[i]->station_world.rotation);
+      worst_p = std::max(worst_p, dp);
+      worst_q = std::max(worst_q, dq);
+      char b[96];
+      std::snprintf(b, sizeof b, " ch%d %.1f mm %.2f deg;", ours[i]->channel, dp * 1e3, dq * kDeg);
+      per_station += b;
+    }
+    // Our up against libsurvive's: the tilt of the alignment.
+    const double tilt = std::acos(std::min(1.0, (json_from_ours.rotation * Eigen::Vector3d::UnitZ()).z())) * kDeg;
+    std::string moved;
+    if (c.moved_channel >= 0)
+      for (const CalibratedStation& s : cal.value.stations)
+        if (s.station.channel == c.moved_channel)
+          if (const BaseStation* j = find_station(json.value, c.moved_channel)) {
+            char b[96];
+            std::snprintf(b, sizeof b, " (ch%d, moved: %.0f mm from the .json's)", c.moved_channel,
+                          ((json_from_ours * s.station.station_world).position - j->station_world.position).norm() * 1e3);
+            moved = b;
+          }
+
+    // Poses matched by device ticks (light: the same syncs; fused: the same IMU
+    // samples), under alignment (a) and (b).
+    std::map<std::pair<int, std::uint64_t>, const TrackedPose*> reference;
+    for (const TrackedPose& p : with_json.value.devices[0].poses)
+      reference[{static_cast<int>(p.kind), p.device_ticks}] = &p;
+    std::vector<double> dp_light, dq_light, dp_fused, dq_fused, dp_dev, dq_dev;
+    for (const TrackedPose& p : with_ours.value.devices[0].poses) {
+      auto it = reference.find({static_cast<int>(p.kind), p.device_ticks});
+      if (it == reference.end()) continue;
+      const Pose mapped = json_from_ours * p.head_world;
+      const bool light = p.kind == TrackedPose::Kind::light;
+      (light ? dp_light : dp_fused).push_back((mapped.position - it->second->head_world.position).norm());
+      (light ? dq_light : dq_fused).push_back(angle_between(mapped.rotation, it->second->head_world.rotation));
+      const Pose by_device = json_from_ours_device * p.head_world;
+      dp_dev.push_back((by_device.position - it->second->head_world.position).norm());
+      dq_dev.push_back(angle_between(by_device.rotation, it->second->head_world.rotation));
+    }
+    std::size_t light_ours = 0;
+    for (const TrackedPose& p : with_ours.value.devices[0].poses) light_ours += p.kind == TrackedPose::Kind::light;
+    std::printf(
+        "calibration %s: still %.2f-%.2f s, %zu stations%s; station-to-station distance worst %.1f mm, relative "
+        "orientation worst %.2f deg; (a) aligned by stations: position worst %.1f mm, orientation worst %.2f deg (%s), "
+        "up vs libsurvive's %.2f deg; poses matched light %zu of %zu: %.2f / %.2f mm, %.3f / %.3f deg (median / "
+        "max), fused %zu: %.2f / %.2f mm, %.3f / %.3f deg; (b) aligned by the device: all poses %.2f / %.2f mm, "
+        "%.3f / %.3f deg (p95 / max)\n",
+        c.name, cal.value.segment_start_s, cal.value.segment_end_s, cal.value.stations.size(), moved.c_str(),
+        worst_d * 1e3, worst_rel * kDeg, worst_p * 1e3, worst_q * kDeg, per_station.c_str(), tilt,
+        dp_light.size(), light_ours, percentile(dp_light, 0.5) * 1e3, percentile(dp_light, 1.0) * 1e3,
+        percentile(dq_light, 0.5) * kDeg, percentile(dq_light, 1.0) * kDeg, dp_fused.size(),
+        percentile(dp_fused, 0.5) * 1e3, percentile(dp_fused, 1.0) * 1e3, percentile(dq_fused, 0.5) * kDeg,
+        percentile(dq_fused, 1.0) * kDeg, percentile(dp_dev, 0.95) * 1e3, percentile(dp_dev, 1.0) * 1e3,
+        percentile(dq_dev, 0.95) * kDeg, percentile(dq_dev, 1.0) * kDeg);
+    // Bounds from these figures (devices/README.md): a single static device
+    // fixes each station's bearing well and its distance and tilt to the
+    // centimetre and degree (the synthetic test in lighthouse_test shows why).
+    CHECK(worst_d < 0.05);
+    CHECK(worst_rel * kDeg < 2.5);
+    CHECK(worst_p < 0.04);
+    CHECK(worst_q * kDeg < 2.5);
+    CHECK(percentile(dp_light, 0.5) < 0.08);
+    CHECK(percentile(dq_light, 0.5) * kDeg < 2.5);
+    CHECK(dp_light.size() > 0.95 * static_cast<double>(light_ours));
+    CHECK(percentile(dp_dev, 0.95) < 0.002);
+    CHECK(percentile(dq_dev, 0.95) * kDeg < 2.0);
   }
 }
