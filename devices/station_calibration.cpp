@@ -196,6 +196,7 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
   StationCalibration& out = res.value;
   out.serial = config_.serial;
   out.model_number = config_.model_number;
+  out.sensor_positions = config_.sensor_positions;
   auto fail = [&](CalibrationFailure f, const std::string& why) {
     res.failure = f;
     res.status = Status::error(why);
@@ -352,7 +353,6 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
     LightSolution final_fit;
     const Pose start = inverse(avg.pose);
     if (final_solver.solve(medians.data(), medians.size(), &start, final_fit)) station_model_final = inverse(final_fit.model_world);
-    else out.notes.push_back("channel " + std::to_string(c) + ": the fit of the median angles failed; the mean of the solves is used");
     CalibratedStation cs;
     cs.station = st;
     cs.calibration_from_ootx = from_ootx[static_cast<std::size_t>(c)];
@@ -362,6 +362,7 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
     cs.spread_rad = avg.spread_rad;
     cs.mean_rms_rad = avg.mean_rms;
     cs.station_model = station_model_final;
+    cs.median_angles = medians;
     cs.final_rms_rad = final_fit.ok ? final_fit.rms_rad : 0.0;
     cs.final_angles = final_fit.ok ? final_fit.used : 0;
     solved.push_back(cs);

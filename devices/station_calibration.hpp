@@ -64,6 +64,7 @@ struct CalibratedStation {
   double final_rms_rad = 0.0;     ///< rms residual of the final fit of the segment's median angles
   int final_angles = 0;           ///< angles in that fit
   Pose station_model;             ///< the station in the device's model frame (the final fit; else the averaged solves)
+  std::vector<LightMeasurement> median_angles;  ///< the final fit's input (station index = channel), for checks
 };
 
 struct StationCalibration {
@@ -76,6 +77,7 @@ struct StationCalibration {
   Pose head_model;                ///< head frame in the model frame (the configuration's)
   bool forward_from_y = false;    ///< forward from the head frame's +y (its -z was near vertical)
   std::vector<std::string> notes; ///< stations seen but skipped, and why
+  std::vector<Eigen::Vector3d> sensor_positions;  ///< the device's model (its configuration), for checks
 };
 
 struct StationCalibrationResult {

@@ -11,6 +11,8 @@
 #include <tuple>
 
 #include <catch2/catch.hpp>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 #include "devices/base_station.hpp"
@@ -450,6 +452,76 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
       json_from_ours = fit_rigid(a, b);
     }
     const Pose json_from_ours_device = head_json * inverse_pose(cal.value.head_world);
+    // Each station's median angles of the segment, fitted by our pose of it
+    // and by the .json's (its pose relative to the device's pose solved with
+    // all the .json's stations): how strongly the single-station data prefer ours.
+    std::string fits, conditioning;
+    {
+      const TrackedPose* last_light = nullptr;
+      for (const TrackedPose& p : with_json.value.devices[0].poses)
+        if (p.kind == TrackedPose::Kind::light) last_light = &p;
+      REQUIRE(last_light);
+      const Pose head_model = inverse_pose(last_light->model_world) * last_light->head_world;
+      const Pose model_json = head_json * inverse_pose(head_model);  // the device's model frame in the .json's world
+      for (std::size_t i = 0; i < ours.size(); ++i) {
+        const CalibratedStation* cs = nullptr;
+        for (const CalibratedStation& s : cal.value.stations)
+          if (s.station.channel == ours[i]->channel) cs = &s;
+        BaseStation at_origin = *ours[i];
+        at_origin.station_world = Pose{};
+        const std::vector<BaseStation> one(16, at_origin);
+        LightPoseSolver model(LighthouseModelKind::lh2, one, cal.value.sensor_positions, cal.value.sensor_positions);
+        auto rms = [&](const Pose& station_model) {
+          const Pose model_station = inverse_pose(station_model);
+          // Robust: the rms of the angles within 2.5 mrad (the solver's outlier floor), and how many are not.
+          double sum = 0.0;
+          int n = 0;
+          for (const LightMeasurement& m : cs->median_angles) {
+            const double r = model.predict(m.station, m.plane, model_station.apply(cal.value.sensor_positions[static_cast<std::size_t>(m.sensor)])) - m.angle;
+            if (std::fabs(r) > 2.5e-3) continue;
+            sum += r * r;
+            ++n;
+          }
+          return std::pair<double, int>(std::sqrt(sum / std::max(1, n)), static_cast<int>(cs->median_angles.size()) - n);
+        };
+        const Pose json_station_model = inverse_pose(model_json) * theirs[i]->station_world;
+        // Conditioning: the station pose's standard deviation from independent
+        // 0.1 mrad errors in these angles, along its worst direction
+        // (finite-difference Jacobian of the angles in the station's pose).
+        Eigen::MatrixXd jac(static_cast<Eigen::Index>(cs->median_angles.size()), 6);
+        auto angles_at = [&](const Pose& station_model) {
+          const Pose model_station = inverse_pose(station_model);
+          Eigen::VectorXd a(static_cast<Eigen::Index>(cs->median_angles.size()));
+          for (std::size_t k = 0; k < cs->median_angles.size(); ++k) {
+            const LightMeasurement& m = cs->median_angles[k];
+            a[static_cast<Eigen::Index>(k)] = model.predict(m.station, m.plane, model_station.apply(cal.value.sensor_positions[static_cast<std::size_t>(m.sensor)]));
+          }
+          return a;
+        };
+        const Eigen::VectorXd a0 = angles_at(cs->station_model);
+        for (int d = 0; d < 6; ++d) {
+          Pose p = cs->station_model;
+          const double h = 1e-6;
+          if (d < 3) p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(h, Eigen::Vector3d::Unit(d))) * p.rotation;
+          else p.position[d - 3] += h;
+          jac.col(d) = (angles_at(p) - a0) / h;
+        }
+        const Eigen::MatrixXd cov = (jac.transpose() * jac).inverse() * 1e-8;  // (0.1 mrad)^2
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> rot_cov(cov.block<3, 3>(0, 0)), pos_cov(cov.block<3, 3>(3, 3));
+        char c2[128];
+        std::snprintf(c2, sizeof c2, " ch%d %.1f mm, %.2f deg;", ours[i]->channel, std::sqrt(pos_cov.eigenvalues()[2]) * 1e3,
+                      std::sqrt(rot_cov.eigenvalues()[2]) * kDeg);
+        conditioning += c2;
+        char b[160];
+        const auto a = rms(cs->station_model), j = rms(json_station_model);
+        std::snprintf(b, sizeof b, " ch%d %.3f (%d out) vs %.3f (%d out) mrad;", ours[i]->channel, a.first * 1e3, a.second,
+                      j.first * 1e3, j.second);
+        fits += b;
+      }
+    }
+    std::printf("calibration %s: median angles fitted by our station / the .json's:%s one station's pose from 0.1 mrad "
+                "per angle, worst-direction sd:%s\n",
+                c.name, fits.c_str(), conditioning.c_str());
     double worst_p = 0.0, worst_q = 0.0;
     std::string per_station;
     for (std::size_t i = 0; i < ours.size(); ++i) {
