@@ -39,10 +39,10 @@ std::vector<Effectors> pointing_sweep() {
     const Eigen::Vector3f dir = Eigen::Vector3f(std::sin(r), -0.2f, std::cos(r)).normalized();
     Effectors e;
     e.fingertip_position_root = shoulder + 0.45f * dir;
-    Eigen::Quaternionf hand;
+    Eigen::Quaternionf hand = Eigen::Quaternionf::Identity();  // rotation_from_6d leaves it unset on a degenerate frame
     rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(), hand);
     e.hand_rotation_root =
-        (Eigen::Quaternionf::FromTwoVectors(hand * Eigen::Vector3f::UnitX(), dir) * hand).normalized();
+        (deixis::ik::rotation_between(hand * Eigen::Vector3f::UnitX(), dir) * hand).normalized();
     e.hand_position_root = e.fingertip_position_root - e.hand_rotation_root * Eigen::Vector3f(0.17f, -0.02f, 0.01f);
     rotation_from_6d(Eigen::Vector3f(dir.x() * 0.5f, -0.1f, 1.0f), Eigen::Vector3f::UnitY(), e.head_rotation_root);
     e.head_position_root = Eigen::Vector3f(0.0f, -0.01f, 0.01f);

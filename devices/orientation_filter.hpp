@@ -36,7 +36,7 @@ class OrientationFilter {
     if (!initialised_) {
       if (a_norm < 1e-6) return false;
       // Seed the tilt so that measured specific force (pointing up at rest) maps to +y.
-      world_from_imu_ = Eigen::Quaterniond::FromTwoVectors(x.accel_imu / a_norm, Eigen::Vector3d::UnitY());
+      world_from_imu_ = tilt_to_up(x.accel_imu / a_norm);
       last_time_s_ = x.time_s;
       initialised_ = true;
       return true;
@@ -84,9 +84,20 @@ class OrientationFilter {
   void set_gyro_bias(const Eigen::Vector3d& b) { bias_ = b; }
 
  private:
+  // The shortest rotation taking `direction` (non-zero) to +y. Written out: Eigen's
+  // FromTwoVectors runs an SVD for opposite vectors, which costs every
+  // including file seconds of compile time; here opposite means a half turn
+  // about x (the device upside down).
+  static Eigen::Quaterniond tilt_to_up(const Eigen::Vector3d& direction) {
+    const Eigen::Vector3d u = direction.normalized();
+    if (u.y() < -1.0 + 1e-12) return Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0);
+    // q = (1 + u.y, u x y) normalised: the half-angle form.
+    return Eigen::Quaterniond(1.0 + u.y(), -u.z(), 0.0, u.x()).normalized();
+  }
+
   void reseed_tilt(const Eigen::Vector3d& up_measured_imu) {
     const Eigen::Vector3d up_now = world_from_imu_ * up_measured_imu;
-    world_from_imu_ = (Eigen::Quaterniond::FromTwoVectors(up_now, Eigen::Vector3d::UnitY()) * world_from_imu_).normalized();
+    world_from_imu_ = (tilt_to_up(up_now) * world_from_imu_).normalized();
   }
 
   OrientationFilterSettings s_;

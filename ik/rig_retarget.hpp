@@ -16,6 +16,7 @@
 
 #include "../io/status.hpp"
 #include "pose.hpp"
+#include "rotation_math.hpp"
 #include "rig_skeleton.hpp"
 #include "skeleton.hpp"
 
@@ -96,12 +97,12 @@ inline void skeleton_rest_positions(const Skeleton& s, Eigen::Vector3f* position
 // squares over the pairs, Kabsch); for one pair or pairs on one line, the
 // shortest arc, which leaves the twist about the bone as the rig has it.
 inline Eigen::Quaternionf best_alignment(const Eigen::Vector3f* from, const Eigen::Vector3f* to, int count) {
-  if (count == 1) return Eigen::Quaternionf::FromTwoVectors(from[0], to[0]);
+  if (count == 1) return rotation_between(from[0], to[0]);
   Eigen::Matrix3f m = Eigen::Matrix3f::Zero();
   for (int i = 0; i < count; ++i) m += to[i] * from[i].transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3f> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
   if (svd.singularValues()(1) < 1e-3f * svd.singularValues()(0))
-    return Eigen::Quaternionf::FromTwoVectors(from[0], to[0]);
+    return rotation_between(from[0], to[0]);
   Eigen::Matrix3f d = Eigen::Matrix3f::Identity();
   d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0f ? -1.0f : 1.0f;
   return Eigen::Quaternionf(Eigen::Matrix3f(svd.matrixU() * d * svd.matrixV().transpose())).normalized();

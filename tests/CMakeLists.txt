@@ -1,5 +1,15 @@
 find_package(Catch2 2 REQUIRED)
 
+# The sanitizer pass compiles the tests unoptimised (the libraries they link,
+# and the fuzzers, stay at -O1): a test's translation unit holds the
+# header-only engine, IK and readers inline, and optimising them was a third
+# of that pass's CPU time. Tests that run long computations in that inline
+# code (IK sessions, whole captures) are marked OPTIMISED and keep -O1: at
+# -O0 they ran 3 to 28 times longer than the compile saved.
+if(DEIXIS_SANITIZE)
+  add_compile_options(-O0)
+endif()
+
 # Catch2 2.x is one header: its implementation (about 30 CPU-s to compile
 # under the sanitizers) is built once and both mains link it.
 add_library(deixis_catch_impl STATIC catch_impl.cpp)
@@ -10,12 +20,16 @@ add_library(deixis_catch_main_shared STATIC shared_data_main.cpp)
 target_link_libraries(deixis_catch_main_shared PUBLIC deixis_catch_impl)
 target_compile_definitions(deixis_catch_main_shared PRIVATE DEIXIS_SHARED_DIR="${DEIXIS_SHARED_DIR}")
 
-# deixis_add_test(name SOURCES ... LIBS ... [SHARED_DATA]): one Catch2 executable,
-# one ctest entry. SHARED_DATA tests define `deixis_required_shared_path` and
-# exit with 77 ("skipped" to ctest) when ../shared does not have it.
+# deixis_add_test(name SOURCES ... LIBS ... [SHARED_DATA] [OPTIMISED]): one Catch2
+# executable, one ctest entry. SHARED_DATA tests define `deixis_required_shared_path`
+# and exit with 77 ("skipped" to ctest) when ../shared does not have it. OPTIMISED:
+# compiled at -O1 in the sanitizer pass too (see above).
 function(deixis_add_test name)
-  cmake_parse_arguments(T "SHARED_DATA" "" "SOURCES;LIBS;ARGS" ${ARGN})
+  cmake_parse_arguments(T "SHARED_DATA;OPTIMISED" "" "SOURCES;LIBS;ARGS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  if(DEIXIS_SANITIZE AND T_OPTIMISED)
+    target_compile_options(${name} PRIVATE -O1)  # after the directory's -O0: the last -O wins
+  endif()
   if(T_SHARED_DATA)
     target_link_libraries(${name} PRIVATE deixis_catch_main_shared)
   else()

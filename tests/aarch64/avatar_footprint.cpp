@@ -19,6 +19,7 @@
 
 #include "cli/session_csv.hpp"
 #include "engine/kernels/dispatch.hpp"
+#include "engine/forward_plain.hpp"
 #include "engine/model.hpp"
 #include "engine/retargeter.hpp"
 #include "ik/default_skeleton.hpp"

@@ -12,6 +12,7 @@
 
 #include "engine/kernels/dispatch.hpp"
 #include "engine/kernels/pack.hpp"
+#include "engine/forward_plain.hpp"
 #include "engine/model.hpp"
 #include "support/random_model.hpp"
 

@@ -150,7 +150,13 @@ inline std::vector<SkeletonPose> natural_motion(const Skeleton& s, unsigned seed
 // the swing is the shortest turn taking the twist axis to where q puts it.
 inline Eigen::Vector3f independent_swing_twist(const Eigen::Quaternionf& q, int twist_axis) {
   const Eigen::Vector3f e = Eigen::Vector3f::Unit(twist_axis);
-  const Eigen::Quaternionf swing = Eigen::Quaternionf::FromTwoVectors(e, q * e);
+  // Shortest arc from e to q e as an angle about e x (q e); a twist axis turned
+  // half over has no unique swing and does not occur in the tested poses.
+  const Eigen::Vector3f f = q * e, axis = e.cross(f);
+  const float sin_angle = axis.norm();
+  const Eigen::Quaternionf swing =
+      sin_angle < 1e-7f ? Eigen::Quaternionf::Identity()
+                        : Eigen::Quaternionf(Eigen::AngleAxisf(std::atan2(sin_angle, e.dot(f)), axis / sin_angle));
   const Eigen::Quaternionf twist = swing.conjugate() * q;  // rotation about e
   const Eigen::AngleAxisf sw(swing), tw(twist);
   Eigen::Vector3f out = sw.axis() * sw.angle();

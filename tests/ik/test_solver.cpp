@@ -190,7 +190,7 @@ TEST_CASE("a target swept in small steps moves every joint by a few degrees at m
     Eigen::Quaternionf hand;
     REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f(0.0f, 1.0f, 0.0f), hand));
     // The hand frame's right axis runs along the fingers: point it at the target.
-    const Eigen::Quaternionf turn = Eigen::Quaternionf::FromTwoVectors(hand * Eigen::Vector3f::UnitX(), dir.normalized());
+    const Eigen::Quaternionf turn = rotation_between(hand * Eigen::Vector3f::UnitX(), dir.normalized());
     e.hand_rotation_root = (turn * hand).normalized();
     e.hand_position_root = e.fingertip_position_root - e.hand_rotation_root * Eigen::Vector3f(0.17f, -0.02f, 0.01f);
     REQUIRE(rotation_from_6d(Eigen::Vector3f(dir.x() * 0.5f, -0.1f, 1.0f), Eigen::Vector3f::UnitY(), e.head_rotation_root));
@@ -226,7 +226,7 @@ TEST_CASE("unreachable targets give a straight chain towards the target", "[ik][
   e.fingertip_position_root = shoulder_rest + 3.0f * dir;  // 3 m away: far beyond reach
   Eigen::Quaternionf hand;
   REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(), hand));
-  e.hand_rotation_root = (Eigen::Quaternionf::FromTwoVectors(hand * Eigen::Vector3f::UnitX(), dir) * hand).normalized();
+  e.hand_rotation_root = (rotation_between(hand * Eigen::Vector3f::UnitX(), dir) * hand).normalized();
   e.hand_position_root = e.fingertip_position_root - 0.17f * dir;
   e.head_rotation_root = Eigen::Quaternionf::Identity();
   const Solve r = solve(s, e, alg);
@@ -359,7 +359,7 @@ TEST_CASE("targets out of reach frame after frame: the best reachable pose, foun
     REQUIRE(rotation_from_6d(Eigen::Vector3f(-dir.z(), 0.0f, dir.x()), Eigen::Vector3f::UnitY(),
                              job.effectors.hand_rotation_root));
     job.effectors.hand_rotation_root =
-        (Eigen::Quaternionf::FromTwoVectors(job.effectors.hand_rotation_root * Eigen::Vector3f::UnitX(), dir) *
+        (rotation_between(job.effectors.hand_rotation_root * Eigen::Vector3f::UnitX(), dir) *
          job.effectors.hand_rotation_root).normalized();
     job.effectors.hand_position_root = job.effectors.fingertip_position_root - 0.17f * dir;
     REQUIRE(job.Run());

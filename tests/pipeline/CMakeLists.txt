@@ -5,7 +5,7 @@
 # and aarch64 passes check the allocations, and avatar.cpp is the project's
 # slowest unit to compile under the sanitizers (about 90 CPU-s).
 if(DEIXIS_SANITIZE)
-  deixis_add_test(pipeline_avatar_test
+  deixis_add_test(pipeline_avatar_test OPTIMISED
     SOURCES avatar_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
     LIBS deixis::pipeline deixis::engine deixis::ik deixis::weights deixis::io ${CMAKE_DL_LIBS} Threads::Threads)
 else()

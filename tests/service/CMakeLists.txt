@@ -8,7 +8,7 @@ deixis_add_test(service_three_sites_test SOURCES three_sites_test.cpp LIBS deixi
 target_include_directories(service_three_sites_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(service_three_sites_test deixis)
 if(TARGET deixis::devices)
-  deixis_add_test(service_device_source_test SOURCES device_source_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+  deixis_add_test(service_device_source_test OPTIMISED SOURCES device_source_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
                   LIBS deixis_service ${CMAKE_DL_LIBS} Threads::Threads)
   target_include_directories(service_device_source_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(service_device_source_test deixis)
