@@ -10,6 +10,7 @@
 
 #include "gzip_file.hpp"
 #include "io/file_io.hpp"
+#include "libsurvive_log.hpp"
 #include "light_tracker.hpp"
 #include "lighthouse_model.hpp"
 #include "raw_recording.hpp"
@@ -477,12 +478,18 @@ StationCalibrationResult calibrate_from_capture(const std::string& capture_path,
     fallback = f.value;
   }
   std::vector<std::string> seen;
-  GunzipResult head = read_head_maybe_gzip(capture_path, 8);
+  GunzipResult head = read_head_maybe_gzip(capture_path, 4096);
   if (!head.error.empty()) {
     out.status = Status::error(head.error);
     return out;
   }
   bool done = false;
+  if (looks_like_libsurvive_log(std::string(head.data.begin(), head.data.end()))) {
+    out.status = Status::error(capture_path + ": a libsurvive event log carries no IMU samples (gravity defines up); "
+                               "calibrate from the USB capture or a raw recording");
+    out.failure = CalibrationFailure::no_imu;
+    return out;
+  }
   if (head.data.size() >= 8 && std::equal(head.data.begin(), head.data.begin() + 8, "DXHIDREC")) {
     GunzipResult file = read_maybe_gzip(capture_path);
     if (!file.error.empty()) {

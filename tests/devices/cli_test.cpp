@@ -314,6 +314,10 @@ TEST_CASE("deixis devices calibrate: usage, errors and a stations file that repl
   const Run lh1 = run("devices calibrate --device LHR-A824C054 " + out.string() + " " + (vive / "index-lhv1.pcap.gz").string());
   CHECK(lh1.status == 1);
   CHECK_THAT(lh1.out, Catch::Contains("no Lighthouse 2 station seen"));
+  // libsurvive's event log of the same session: no IMU, so no up: 1.
+  const Run log = run("devices calibrate " + out.string() + " " + (vive / "tracker-cal-attempt.rec.gz").string());
+  CHECK(log.status == 1);
+  CHECK_THAT(log.out, Catch::Contains("carries no IMU samples"));
   CHECK_FALSE(fs::exists(out));
   // The real thing: four stations, and the file is what --stations reads.
   const Run r = run("devices calibrate " + out.string() + " " + capture.string());
