@@ -37,7 +37,8 @@ void usage(std::FILE* out) {
                "                             --user-target X,Y,Z --avatar-target X,Y,Z [--stations FILE]\n"
                "                             [--wrist-offset X,Y,Z[,QX,QY,QZ,QW]] [--head-offset ...] CAPTURE\n"
                "       deixis devices track --stations FILE.json --poses OUT.csv [--seconds N]\n"
-               "       deixis devices calibrate [--seconds N] [--device SERIAL] [--stations FILE.json] OUT.json CAPTURE\n"
+               "       deixis devices calibrate [--seconds N] [--from S] [--device SERIAL] [--stations FILE.json]\n"
+               "                                OUT.json CAPTURE\n"
                "       deixis devices calibrate --live [--seconds N] [--device SERIAL] [--stations FILE.json] OUT.json\n"
                "  list     connected Lighthouse devices (ids, serials, models); --all: every HID device\n"
                "  record   raw input reports of any HID device to OUT (deixis raw HID recording);\n"
@@ -60,7 +61,8 @@ void usage(std::FILE* out) {
                "           first with light); world origin at the device, z up from its accelerometer,\n"
                "           y its forward axis on the floor; calibration terms from the stations' OOTX,\n"
                "           else FILE.json (default CAPTURE.json if it exists); OUT.json is the format\n"
-               "           --stations reads. --live: from the connected device (N s still, plus up to\n"
+               "           --stations reads; --from: the segment starts S s or more into the capture.\n"
+               "           --live: from the connected device (N s still, plus up to\n"
                "           20 s more for the stations' OOTX)\n");
 }
 
@@ -645,6 +647,13 @@ int run_calibrate(int argc, char** argv) {
       if (!v || *end != '\0' || !(s >= 0.5 && s <= 60.0))
         return bad_usage("calibrate: --seconds needs a number of seconds from 0.5 to 60");
       settings.still_seconds = s;
+      ++i;
+    } else if (a == "--from") {
+      char* end = nullptr;
+      const double s = v ? std::strtod(v, &end) : -1.0;
+      if (!v || *end != '\0' || !(s >= 0.0 && s <= 86400.0))
+        return bad_usage("calibrate: --from needs a number of seconds (0 or more)");
+      settings.earliest_start_s = s;
       ++i;
     } else if (!a.empty() && a[0] == '-') {
       return bad_usage("calibrate: unknown option '" + a + "'");

@@ -210,7 +210,9 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
   // still_seconds and starts once light has been seen.
   const std::uint64_t t0 = first_host_ns_;
   const auto block_ns = static_cast<std::uint64_t>(settings_.block_s * 1e9);
-  const std::uint64_t first_light = batches_.empty() ? ~0ull : batches_.front().host_ns;
+  std::uint64_t first_light = batches_.empty() ? ~0ull : batches_.front().host_ns;
+  if (settings_.earliest_start_s > 0.0)
+    first_light = std::max(first_light, t0 + static_cast<std::uint64_t>(settings_.earliest_start_s * 1e9));
   std::size_t i = 0;
   std::uint64_t run_start = 0;
   bool in_run = false;

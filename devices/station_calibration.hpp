@@ -38,6 +38,7 @@ namespace deixis::devices {
 
 struct StationCalibrationSettings {
   double still_seconds = 3.0;            ///< length of the still segment used
+  double earliest_start_s = 0.0;         ///< the segment starts no earlier than this (host seconds from the first report)
   double block_s = 0.25;                 ///< still-ness is judged per block of this length (host time)
   double max_gyro_radps = 0.1;           ///< a still block's mean |gyro| (bias-calibrated) is below this
   double max_gyro_spread_radps = 0.05;   ///< ... and every sample within this of the block's mean

@@ -278,6 +278,7 @@ TEST_CASE("deixis devices replay --session: --wrist-offset and --head-offset mov
 TEST_CASE("deixis devices calibrate: usage, errors and a stations file that replay --stations takes") {
   for (const char* args : {"devices calibrate", "devices calibrate out.json", "devices calibrate --live out.json x.pcap",
                            "devices calibrate --seconds 0 out.json x.pcap", "devices calibrate --seconds abc out.json x",
+                           "devices calibrate --from -1 out.json x", "devices calibrate --from", 
                            "devices calibrate --device", "devices calibrate --bogus out.json x", "devices calibrate a b c"}) {
     INFO(args);
     const Run r = run(args);

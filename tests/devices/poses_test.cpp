@@ -358,12 +358,17 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
   struct Case {
     const char* name;
     int moved_channel;  // a station that stands elsewhere in the still segment than in the .json (-1: none)
+    double from_s;      // the segment starts no earlier (0: the first still segment)
   };
-  // tracker-lh-move: channel 0 stands elsewhere for its first ~10 s (README), where the still segment is.
-  for (const Case c : {Case{"tracker-cal-attempt", -1}, Case{"tracker-lh-move", 0}, Case{"lh2_test_cal", -1}}) {
-    INFO(c.name);
+  // tracker-lh-move: channel 0 stands elsewhere for its first ~10 s (README),
+  // where the first still segment is (later, none of its turns solve alone).
+  for (const Case c : {Case{"tracker-cal-attempt", -1, 0.0}, Case{"tracker-lh-move", 0, 0.0},
+                       Case{"lh2_test_cal", -1, 0.0}}) {
+    INFO(c.name << " from " << c.from_s << " s");
     const std::string capture = (kVive / (std::string(c.name) + ".pcap.gz")).string();
-    const StationCalibrationResult cal = calibrate_from_capture(capture, "", "");
+    StationCalibrationSettings settings;
+    settings.earliest_start_s = c.from_s;
+    const StationCalibrationResult cal = calibrate_from_capture(capture, "", "", settings);
     INFO(cal.status.message());
     REQUIRE(cal);
     auto json = load_libsurvive_config(capture + ".json");
@@ -393,7 +398,7 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
       }
 
     // Poses over the whole capture with each set of stations.
-    const fs::path out = fs::temp_directory_path() / (std::string("deixis_calibration_") + c.name + ".json");
+    const fs::path out = fs::temp_directory_path() / (std::string("deixis_calibration_") + c.name + std::to_string(c.from_s) + ".json");
     REQUIRE(write_stations_file(calibrated_stations(cal.value), out.string()));
     auto with_ours = replay_poses(capture, out.string());
     auto with_json = replay_poses(capture);
@@ -592,4 +597,30 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
     CHECK(percentile(dp_dev, 0.95) < 0.002);
     CHECK(percentile(dq_dev, 0.95) * kDeg < 2.0);
   }
+}
+
+TEST_CASE("deixis's own calibration repeats over disjoint still segments") {
+  const std::string capture = (kVive / "tracker-cal-attempt.pcap.gz").string();
+  std::vector<std::vector<BaseStation>> runs;
+  for (double from : {0.0, 10.0, 20.0, 30.0, 40.0, 50.0}) {
+    StationCalibrationSettings settings;
+    settings.earliest_start_s = from;
+    const StationCalibrationResult cal = calibrate_from_capture(capture, "", "", settings);
+    INFO(cal.status.message());
+    REQUIRE(cal);
+    REQUIRE(cal.value.stations.size() == 4);
+    CHECK(cal.value.segment_start_s >= from);
+    runs.push_back(calibrated_stations(cal.value));
+  }
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (const auto& r : runs)
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      REQUIRE(r[i].channel == runs[0][i].channel);
+      worst_m = std::max(worst_m, (r[i].station_world.position - runs[0][i].station_world.position).norm());
+      worst_rad = std::max(worst_rad, angle_between(r[i].station_world.rotation, runs[0][i].station_world.rotation));
+    }
+  std::printf("calibration repeatability, tracker-cal-attempt, six 3 s segments from 0, 10, ..., 50 s: stations within %.1f mm, %.3f deg of the first's\n",
+              worst_m * 1e3, worst_rad * kDeg);
+  CHECK(worst_m < 0.015);
+  CHECK(worst_rad * kDeg < 0.5);
 }
