@@ -599,6 +599,40 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
   }
 }
 
+TEST_CASE("deixis's own calibration against libsurvive's two station sets of tracker-cal-attempt") {
+  // libsurvive's LH_POSE lines (the poses it used while logging; the last
+  // per channel) and its saved .json differ; ours against each, station to station.
+  const LibsurviveLog log = load_log("tracker-cal-attempt.rec.gz");
+  auto json = load_libsurvive_config((kVive / "tracker-cal-attempt.pcap.gz.json").string());
+  REQUIRE(json);
+  const StationCalibrationResult cal = calibrate_from_capture((kVive / "tracker-cal-attempt.pcap.gz").string(), "", "");
+  REQUIRE(cal);
+  std::map<int, Pose> lh_pose, saved, ours;
+  for (const LibsurvivePose& p : log.lighthouse_poses) lh_pose[p.channel] = Pose{p.rotation, p.position};
+  for (const BaseStation& s : json.value) saved[s.channel] = s.station_world;
+  for (const CalibratedStation& s : cal.value.stations) ours[s.station.channel] = s.station.station_world;
+  auto compare = [](const std::map<int, Pose>& a, const std::map<int, Pose>& b, double& worst_d, double& worst_rel) {
+    worst_d = worst_rel = 0.0;
+    for (auto i = a.begin(); i != a.end(); ++i)
+      for (auto k = std::next(i); k != a.end(); ++k) {
+        if (!b.count(i->first) || !b.count(k->first)) continue;
+        const Pose &ai = i->second, &ak = k->second, &bi = b.at(i->first), &bk = b.at(k->first);
+        worst_d = std::max(worst_d, std::fabs((ai.position - ak.position).norm() - (bi.position - bk.position).norm()));
+        worst_rel = std::max(worst_rel, angle_between(ai.rotation.conjugate() * ak.rotation, bi.rotation.conjugate() * bk.rotation));
+      }
+  };
+  REQUIRE(lh_pose.size() == 4);
+  double d1, r1, d2, r2, d3, r3;
+  compare(lh_pose, saved, d1, r1);
+  compare(ours, saved, d2, r2);
+  compare(ours, lh_pose, d3, r3);
+  std::printf("station to station, worst distance / relative orientation: libsurvive's LH_POSE vs its .json %.1f mm / %.2f deg; "
+              "ours vs the .json %.1f mm / %.2f deg; ours vs LH_POSE %.1f mm / %.2f deg\n",
+              d1 * 1e3, r1 * kDeg, d2 * 1e3, r2 * kDeg, d3 * 1e3, r3 * kDeg);
+  CHECK(d3 < 0.05);
+  CHECK(r3 * kDeg < 2.5);
+}
+
 TEST_CASE("deixis's own calibration repeats over disjoint still segments") {
   const std::string capture = (kVive / "tracker-cal-attempt.pcap.gz").string();
   std::vector<std::vector<BaseStation>> runs;
