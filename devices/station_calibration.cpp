@@ -214,7 +214,7 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
   if (settings_.earliest_start_s > 0.0)
     first_light = std::max(first_light, t0 + static_cast<std::uint64_t>(settings_.earliest_start_s * 1e9));
   std::size_t i = 0;
-  std::uint64_t run_start = 0;
+  std::uint64_t run_start = 0, last_block = 0;
   bool in_run = false;
   bool found = false;
   std::uint64_t seg_begin = 0, seg_end = 0;
@@ -237,8 +237,10 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
       still = (imu_[k].gyro - mg).norm() < settings_.max_gyro_spread_radps &&
               (imu_[k].accel - ma).norm() < settings_.max_accel_spread_mps2;
     if (still) {
-      if (!in_run) run_start = b0;
+      // A block without IMU samples between two still ones breaks the run (motion could hide there).
+      if (!in_run || b0 != last_block + block_ns) run_start = b0;
       in_run = true;
+      last_block = b0;
       if (b0 + block_ns - run_start >= needed_ns) {
         found = true;
         seg_begin = run_start;
