@@ -447,7 +447,7 @@ namespace {
 // plane of sigma `bias_rad`) and 250 Hz IMU samples, into a calibration recorder.
 StationCalibrationResult calibrate_synthetic(const std::vector<BaseStation>& truth, const ViveConfig& config,
                                              const Pose& object_world, double noise_rad, double bias_rad,
-                                             double seconds) {
+                                             double seconds, double gyro_radps = 0.0, bool with_terms = true) {
   LightPoseSolver model(LighthouseModelKind::lh2, truth, config.sensor_positions, config.sensor_normals);
   StationCalibrationRecorder rec(config);
   std::mt19937 rng(11);
@@ -498,10 +498,13 @@ StationCalibrationResult calibrate_synthetic(const std::vector<BaseStation>& tru
     else {
       imu.ticks = e.ticks;
       imu.time_s = e.ticks / 48e6;
+      // A device being turned (the light says otherwise; the IMU decides what is still).
+      imu.gyro_imu = Eigen::Vector3d(gyro_radps * std::sin(7.0 * imu.time_s), 0.0, gyro_radps * std::cos(7.0 * imu.time_s));
       rec.on_imu(imu);
     }
   }
-  return rec.solve(truth);  // the fallback supplies the terms (no OOTX in this light)
+  // The fallback supplies the terms (no OOTX in this light).
+  return rec.solve(with_terms ? truth : std::vector<BaseStation>{});
 }
 
 }  // namespace
@@ -549,4 +552,15 @@ TEST_CASE("Calibration: a still synthetic tracker gives back each station's pose
     CHECK(worst_m < c.max_m);
     CHECK(worst_rad < c.max_rad);
   }
+  // Turning at 0.3 rad/s: no still segment, said so.
+  const StationCalibrationResult moving = calibrate_synthetic(truth, config, object_world, 0.0, 0.0, 4.0, 0.3);
+  CHECK_FALSE(moving);
+  CHECK(moving.failure == CalibrationFailure::no_still_segment);
+  CHECK_THAT(moving.status.message(), Catch::Contains("no still segment of 3.00 s"));
+  // Stations without calibration terms (no OOTX, no fallback): none solved, each named.
+  const StationCalibrationResult no_terms = calibrate_synthetic(truth, config, object_world, 0.0, 0.0, 4.0, 0.0, false);
+  CHECK_FALSE(no_terms);
+  CHECK(no_terms.failure == CalibrationFailure::no_station);
+  CHECK_THAT(no_terms.status.message(), Catch::Contains("channel 3: skipped, no calibration terms") &&
+                                            Catch::Contains("channel 11: skipped"));
 }
