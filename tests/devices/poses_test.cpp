@@ -50,6 +50,16 @@ double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return 2.0 * std::acos(std::min(1.0, std::fabs(a.normalized().dot(b.normalized()))));
 }
 
+// replay_poses(capture) against the capture's own .json, once per capture
+// for the whole program: three test cases replay the same three captures,
+// and a replay is most of this test's time (minutes under the sanitizers).
+const deixis::Result<PoseReplay>& replay_with_json(const std::string& capture) {
+  static std::map<std::string, deixis::Result<PoseReplay>> replays;
+  auto it = replays.find(capture);
+  if (it == replays.end()) it = replays.emplace(capture, replay_poses(capture)).first;
+  return it->second;
+}
+
 LibsurviveLog load_log(const std::string& name) {
   GunzipResult file = read_maybe_gzip((kVive / name).string());
   REQUIRE(file.error.empty());
@@ -232,7 +242,7 @@ TEST_CASE("OOTX calibration decoded from the light equals the companion .json's"
   int compared = 0;
   for (const char* name : {"tracker-cal-attempt", "lh2_test_cal", "tracker-lh-move"}) {
     const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
-    auto replay = replay_poses(capture);
+    const auto& replay = replay_with_json(capture);
     REQUIRE(replay);
     for (const DevicePoses& d : replay.value.devices)
       for (const BaseStation& o : d.ootx_stations) {
@@ -258,7 +268,7 @@ TEST_CASE("OOTX calibration decoded from the light equals the companion .json's"
 TEST_CASE("Every Lighthouse 2 capture with base stations: static, smooth, gravity-aligned") {
   for (const char* name : {"tracker-cal-attempt", "tracker-lh-move", "lh2_test_cal"}) {
     const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
-    auto replay = replay_poses(capture);
+    const auto& replay = replay_with_json(capture);
     REQUIRE(replay);
     REQUIRE(replay.value.devices.size() == 1);
     const DevicePoses& d = replay.value.devices[0];
@@ -401,7 +411,7 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
     const fs::path out = fs::temp_directory_path() / (std::string("deixis_calibration_") + c.name + std::to_string(c.from_s) + ".json");
     REQUIRE(write_stations_file(calibrated_stations(cal.value), out.string()));
     auto with_ours = replay_poses(capture, out.string());
-    auto with_json = replay_poses(capture);
+    const auto& with_json = replay_with_json(capture);
     fs::remove(out);
     REQUIRE(with_ours);
     REQUIRE(with_json);
