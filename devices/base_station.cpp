@@ -154,9 +154,17 @@ Status numbers(const Value& obj, const std::string& station, const std::string& 
 Status parse_station(const std::string& name, const Value& obj, BaseStation& s) {
   const std::string where = "line " + std::to_string(obj.line) + ": " + name;
   if (obj.kind != Value::Kind::object) return Status::error(where + " is not an object");
-  s.index = std::atoi(name.c_str() + 10);
+  // "lighthouseN" (digits only, checked by the caller) gives the index unless
+  // "index" says otherwise; both are checked before any conversion to int
+  // (a number beyond int is undefined behaviour, found by fuzz_base_stations).
+  const std::string digits = name.substr(10);
+  if (digits.size() > 3 || std::stoi(digits) > 255) return Status::error(where + ": station number beyond 255");
+  s.index = std::stoi(digits);
   double x = 0;
-  if (const Value* v = member(obj, "index"); v && to_number(*v, x)) s.index = static_cast<int>(x);
+  if (const Value* v = member(obj, "index"); v && to_number(*v, x)) {
+    if (x < 0 || x > 255) return Status::error(where + ".index is not a number 0..255");
+    s.index = static_cast<int>(x);
+  }
   if (const Value* v = member(obj, "mode")) {
     if (!to_number(*v, x) || x < 0 || x > 255) return Status::error(where + ".mode is not a number 0..255");
     s.channel = static_cast<int>(x);

@@ -243,6 +243,13 @@ TEST_CASE("libsurvive's configuration: stations read, bad values refused with th
   CHECK_FALSE(parse_libsurvive_config("\"lighthouse0\":{\n\"pose\":[\"1\"\n"));
   CHECK_FALSE(parse_libsurvive_config("\"lighthouse0\":{\"pose\":[\"1\",\"2\"]}"));
   CHECK_FALSE(load_libsurvive_config("/nonexistent/deixis.json"));
+  // An index beyond int was converted unchecked (undefined behaviour; fuzz_base_stations found it).
+  auto huge = parse_libsurvive_config("\"lighthouse0\":{\n\"index\":\"8.9e50\"\n}");
+  REQUIRE_FALSE(huge);
+  CHECK(huge.status.message() == "line 1: lighthouse0.index is not a number 0..255");
+  auto far = parse_libsurvive_config("\"lighthouse99999999999\":{\"mode\":\"3\"}");
+  REQUIRE_FALSE(far);
+  CHECK(far.status.message() == "line 1: lighthouse99999999999: station number beyond 255");
 }
 
 TEST_CASE("LH2 angles: the rotor phase of a hit after its sync, plane by half turn") {
