@@ -131,15 +131,25 @@ def clip_starts(n_frames):
     return list(range(0, n_frames - CLIP_LENGTH + 1, step))
 
 
-def pair_clips(user, avatar, input_kind='angle'):
-    """Clips of (user rows, avatar rows, avatar outputs), each [k, 30, *]."""
+def pair_clips(user, avatar, input_kind='angle', with_targets=False):
+    """Clips of (user rows, avatar rows, avatar outputs), each [k, 30, *].
+
+    with_targets: also the avatar's target track [k, 30, 3] (root frame) and the
+    factor [k] that turns its outputs into its own positions (height / 1.70 for
+    pointing with the angle input, whose outputs are for scale 1; else 1), which
+    a closed-loop loss needs to compute the avatar's rows from its outputs.
+    """
     u, a = pair_takes(user, avatar)
     ru, ra, ya = rows_for(u, input_kind), rows_for(a, input_kind), take_outputs(a, input_kind)
     starts = clip_starts(len(ru))
+    pos_scale = a.height_m / 1.70 if (not a.touching and input_kind == 'angle') else 1.0
     if not starts:
         w = ru.shape[1]
-        return np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, 21))
+        out = (np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, 21)))
+        return out + (np.zeros((0, CLIP_LENGTH, 3)), np.zeros(0)) if with_targets else out
     idx = np.array(starts)[:, None] + np.arange(CLIP_LENGTH)
+    if with_targets:
+        return ru[idx], ra[idx], ya[idx], a.target[idx], np.full(len(starts), pos_scale)
     return ru[idx], ra[idx], ya[idx]
 
 
@@ -159,16 +169,18 @@ def sample_pairs(takes, rng, n_pairs):
     return pairs
 
 
-def build_clips(takes, pairs, rng, input_kind='angle'):
+def build_clips(takes, pairs, rng, input_kind='angle', with_targets=False):
     """Clips for the given pairs; touching takes (with pos-rot input, all takes: section
-    5.1.1) get a random scale in {0.9, 1, 1.1} each, user and avatar independently."""
-    us, as_, ys = [], [], []
+    5.1.1) get a random scale in {0.9, 1, 1.1} each, user and avatar independently.
+
+    with_targets adds the avatar's target tracks and output scales (pair_clips);
+    the random draws, and so the clips, are the same either way.
+    """
+    parts = []
     for i, j in pairs:
         a, b = takes[i], takes[j]
         if a.touching or input_kind == 'posrot':
             a = scaled(a, TOUCH_SCALES[rng.integers(3)])
             b = scaled(b, TOUCH_SCALES[rng.integers(3)])
-        u, av, y = pair_clips(a, b, input_kind)
-        us.append(u), as_.append(av), ys.append(y)
-    return (np.concatenate(us).astype(np.float32), np.concatenate(as_).astype(np.float32),
-            np.concatenate(ys).astype(np.float32))
+        parts.append(pair_clips(a, b, input_kind, with_targets))
+    return tuple(np.concatenate([p[k] for p in parts]).astype(np.float32) for k in range(len(parts[0])))

@@ -26,7 +26,7 @@ from discriminators import TemporalDiscriminator, lsgan_discriminator_loss, lsga
 from model import count_parameters, make_model
 from pairing import WINDOW, build_clips, sample_pairs
 from takes import read_take
-from torch_geometry import POSITION_COLUMNS, ROTATION_COLUMNS, tip_from_output_t
+from torch_geometry import POSITION_COLUMNS, ROTATION_COLUMNS, avatar_row_from_output_t, tip_from_output_t
 
 OUTPUT_FRAMES = 10
 ADV_WEIGHT = 0.5
@@ -49,6 +49,47 @@ def windows(user, avatar):
     a = avatar.unfold(1, WINDOW, 1)[:, 0:OUTPUT_FRAMES]
     flat = lambda w: w.permute(0, 1, 3, 2).reshape(-1, WINDOW, w.shape[2])
     return flat(u), flat(a)
+
+
+def rollout_outputs(model, user, avatar, targets, pos_scale, feed_prob, generator=None):
+    """The 10 outputs of each clip with the avatar's own outputs fed back (scheduled sampling).
+
+    user, avatar [B, 30, 16], targets [B, 30, 3] (the avatar's), pos_scale [B]
+    (pairing.pair_clips). Output frame 20 + k sees avatar rows k..k+19; each row
+    20..28 is, with probability feed_prob (drawn per clip and frame), the row
+    computed from the network's output for that frame (as the engine's
+    autoregressive loop does), else the true one. The gradient flows through the
+    fed-back rows (training through the loop). feed_prob 0 is the
+    teacher-forced batch of windows() exactly; otherwise the 10 frames run one
+    after another, each a forward of the B clips.
+    """
+    if feed_prob <= 0.0:
+        uw, aw = windows(user, avatar)
+        return model(uw, aw).reshape(user.shape[0], OUTPUT_FRAMES, -1)
+    b = user.shape[0]
+    feed = torch.rand(b, OUTPUT_FRAMES - 1, generator=generator) < feed_prob
+    rows = list(avatar.unbind(1))
+    outs = []
+    for k in range(OUTPUT_FRAMES):
+        y_k = model(user[:, k + 1:k + 1 + WINDOW], torch.stack(rows[k:k + WINDOW], dim=1))
+        outs.append(y_k)
+        if k < OUTPUT_FRAMES - 1:
+            t = WINDOW + k
+            own = avatar_row_from_output_t(y_k, targets[:, t], pos_scale, avatar[:, t, 12:16])
+            rows[t] = torch.where(feed[:, k:k + 1], own.to(avatar.dtype), avatar[:, t])
+    return torch.stack(outs, dim=1)
+
+
+def feed_probability(args, epoch):
+    """Closed-loop feed-back probability: 0 before --closed-loop-start, then a linear
+    ramp over --closed-loop-ramp epochs up to --closed-loop-prob."""
+    p_max = getattr(args, 'closed_loop_prob', 0.0)
+    if p_max <= 0.0:
+        return 0.0
+    start, ramp = getattr(args, 'closed_loop_start', 0), getattr(args, 'closed_loop_ramp', 0)
+    if epoch < start:
+        return 0.0
+    return p_max if ramp <= 0 else p_max * min(1.0, (epoch - start + 1) / ramp)
 
 
 def reconstruction_loss(y_hat, y):
@@ -141,9 +182,8 @@ class Trainer:
                 g['lr'] = lr
         return lr
 
-    def step(self, user, avatar, y):
-        uw, aw = windows(user, avatar)
-        y_hat = self.model(uw, aw).reshape(y.shape[0], OUTPUT_FRAMES, -1)
+    def step(self, user, avatar, y, targets=None, pos_scale=None, feed_prob=0.0, generator=None):
+        y_hat = rollout_outputs(self.model, user, avatar, targets, pos_scale, feed_prob, generator)
         y_out = y[:, WINDOW:WINDOW + OUTPUT_FRAMES]
         rec = reconstruction_loss(y_hat, y_out)
         extra = 0.0
@@ -170,19 +210,20 @@ class Trainer:
 
 
 def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch):
+    """The epoch's clips, shuffled: (user, avatar, outputs) and, when easy_clips has
+    them, the avatar's targets and output scales (pairing.build_clips with_targets)."""
     rng = np.random.default_rng([args.seed, epoch])
+    with_targets = len(easy_clips) == 5
     if epoch < args.epochs_easy:
-        u, a, y = easy_clips
+        parts = easy_clips
     else:
-        hu, ha, hy = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng,
-                                 args.input)
+        hard = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng,
+                           args.input, with_targets)
         # Single-target clips stay in the mix so the easy task is not forgotten.
-        keep = rng.permutation(len(easy_clips[0]))[:len(hu) // 2]
-        u = np.concatenate([hu, easy_clips[0][keep]])
-        a = np.concatenate([ha, easy_clips[1][keep]])
-        y = np.concatenate([hy, easy_clips[2][keep]])
-    order = rng.permutation(len(u))
-    return torch.from_numpy(u[order]), torch.from_numpy(a[order]), torch.from_numpy(y[order])
+        keep = rng.permutation(len(easy_clips[0]))[:len(hard[0]) // 2]
+        parts = [np.concatenate([h, e[keep]]) for h, e in zip(hard, easy_clips)]
+    order = rng.permutation(len(parts[0]))
+    return tuple(torch.from_numpy(p[order]) for p in parts)
 
 
 def save_atomic(obj, path):
@@ -216,6 +257,15 @@ def main(argv=None):
                    help='weight of the L1 loss on the root-frame fingertip (metres); 0: eq. 5 only')
     p.add_argument('--smooth-weight', type=float, default=0.0,
                    help='weight of the L1 loss on the 2nd and 3rd frame differences of the output motion')
+    p.add_argument('--closed-loop-prob', type=float, default=0.0,
+                   help='if > 0, the avatar rows of the 10 output frames are fed back from the network\'s '
+                        'own outputs with up to this probability (scheduled sampling; all losses then see '
+                        'the rolled-out outputs)')
+    p.add_argument('--closed-loop-start', type=int, default=0, help='first epoch with feed-back')
+    p.add_argument('--closed-loop-ramp', type=int, default=0,
+                   help='epochs over which the feed-back probability rises linearly to --closed-loop-prob')
+    p.add_argument('--init', help='start from this state dict (official tensor names, e.g. a shipped '
+                                  'model.pt); the discriminators and optimisers start fresh')
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
                    help='if > 0, copy the checkpoint to OUT/snapshots/ every this many training minutes')
     args = p.parse_args(argv)
@@ -228,11 +278,21 @@ def main(argv=None):
     easy_takes = [t for t in takes if not t.two_targets]
     hard_takes = [t for t in takes if t.two_targets]
     rng0 = np.random.default_rng([args.seed, 424242])
-    easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input)
+    closed_loop = args.closed_loop_prob > 0
+    if closed_loop and (args.input != 'angle' or args.model != 'moe'):
+        raise SystemExit('--closed-loop-prob needs --model moe --input angle (the avatar row from the output)')
+    easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input,
+                             with_targets=closed_loop)
     print(f'{len(takes)} takes, {len(easy_clips[0])} single-target clips '
           f'({time.time() - t_load:.1f} s)', flush=True)
 
     tr = Trainer(args)
+    if args.init and not (args.resume and os.path.exists(ckpt_path)):
+        init = torch.load(args.init, map_location='cpu')
+        tr.model.load_state_dict(init)
+        if tr.ema is not None:
+            tr.ema.load_state_dict(init)
+        print(f'initialised from {args.init}', flush=True)
     if args.resume and os.path.exists(ckpt_path):
         tr.load(torch.load(ckpt_path))
         print(f'resumed at epoch {tr.epoch} ({tr.elapsed / 60:.1f} min used)', flush=True)
@@ -246,24 +306,31 @@ def main(argv=None):
             break
         t0 = time.time()
         lr = tr.set_lr()
-        u, a, y = epoch_data(args, easy_takes, hard_takes, easy_clips, tr.epoch)
+        data = epoch_data(args, easy_takes, hard_takes, easy_clips, tr.epoch)
+        feed = feed_probability(args, tr.epoch)
+        # The feed-back draws of epoch e depend only on (seed, e), as the data do.
+        gen = torch.Generator().manual_seed(args.seed * 1000003 + tr.epoch)
         tr.model.train()
         sums = np.zeros(3)
         n = 0
-        for b in range(0, len(u) - args.batch + 1, args.batch):
-            sums += tr.step(u[b:b + args.batch], a[b:b + args.batch], y[b:b + args.batch])
+        for b in range(0, len(data[0]) - args.batch + 1, args.batch):
+            batch = [d[b:b + args.batch] for d in data]
+            if closed_loop:
+                sums += tr.step(*batch, feed_prob=feed, generator=gen)
+            else:
+                sums += tr.step(*batch)
             n += 1
         before = tr.elapsed
         tr.elapsed += time.time() - t0
         rec, gen, dis = sums / max(n, 1)
         phase = 'easy' if tr.epoch < args.epochs_easy else 'hard'
-        tr.history.append({'epoch': tr.epoch, 'phase': phase, 'lr': lr, 'batches': n,
+        tr.history.append({'epoch': tr.epoch, 'phase': phase, 'lr': lr, 'batches': n, 'feed_prob': feed,
                            'rec': rec, 'gen': gen, 'dis': dis, 'elapsed_s': tr.elapsed})
         tr.epoch += 1
         per_epoch = tr.elapsed / max(len(tr.history), 1)
         left = min(budget - tr.elapsed, per_epoch * (total_epochs - tr.epoch))
         print(f'epoch {tr.epoch}/{total_epochs} [{phase}] rec {rec:.4f} gen {gen:.4f} '
-              f'dis {dis:.4f} lr {lr:.2e} | {tr.elapsed / 60:.1f} min, ~{max(left, 0) / 60:.1f} min left',
+              f'dis {dis:.4f} lr {lr:.2e} feed {feed:.2f} | {tr.elapsed / 60:.1f} min, ~{max(left, 0) / 60:.1f} min left',
               flush=True)
         save_atomic(tr.state(), ckpt_path)
         period = 60.0 * args.snapshot_every_min

@@ -112,6 +112,134 @@ class ExtraLosses(unittest.TestCase):
         self.assertGreater(train.smoothness_loss(offset, y).item(), 0.0)   # the seam with the past frames
 
 
+
+def paired_clips(heights=(1.45, 1.95), seed=0):
+    """Clips with targets of pointing and touching pairs across two body sizes."""
+    import pairing as P
+    takes = []
+    for cat in ('point_two', 'touch_two'):
+        grid = g.two_target_grid(cat.startswith('touch'))
+        for k, h in enumerate(heights):
+            takes.append(g.generate_take(Body(h), g.TRAINING_STYLE, cat, [grid[k], grid[7 + k]],
+                                         np.random.default_rng(seed + k)))
+    return P.build_clips(takes, [(0, 1), (1, 0), (2, 3), (3, 2)], np.random.default_rng(seed), 'angle', True)
+
+
+class ClosedLoop(unittest.TestCase):
+    def test_angles_in_torch_equal_the_numpy_features(self):
+        from features import input_rows
+        from torch_geometry import angle_features_t
+        r = np.random.default_rng(5)
+        head, fwd, tip, target = (r.normal(size=(200, 3)) for _ in range(4))
+        want = input_rows(head, fwd, tip, target, 1.0)[:, :12]
+        got = angle_features_t(*(torch.from_numpy(v) for v in (head, fwd, tip, target))).numpy()
+        np.testing.assert_allclose(got, want, atol=1e-7)   # arccos (numpy) against atan2 (torch)
+
+    def test_row_from_true_outputs_is_the_avatar_row(self):
+        # Pointing outputs are for 1.70 m and scaled back; touching ones are the avatar's own.
+        from torch_geometry import avatar_row_from_output_t
+        u, a, y, targets, pos_scale = paired_clips()
+        self.assertEqual(targets.shape, a.shape[:2] + (3,))
+        np.testing.assert_allclose(sorted(set(pos_scale.tolist())), [1.45 / 1.70, 1.0, 1.95 / 1.70], rtol=1e-6)
+        row = avatar_row_from_output_t(torch.from_numpy(y).double(), torch.from_numpy(targets).double(),
+                                       torch.from_numpy(pos_scale).double()[:, None].expand(-1, 30),
+                                       torch.from_numpy(a[..., 12:16]).double())
+        np.testing.assert_allclose(row.numpy(), a, atol=2e-5)
+
+    def test_same_clips_with_or_without_targets(self):
+        with_t = paired_clips()
+        # build_clips draws the same random numbers either way.
+        for x, w in zip(self._plain_clips(), with_t[:3]):
+            np.testing.assert_array_equal(x, w)
+
+    def _plain_clips(self):
+        import pairing as P
+        takes = []
+        for cat in ('point_two', 'touch_two'):
+            grid = g.two_target_grid(cat.startswith('touch'))
+            for k, h in enumerate((1.45, 1.95)):
+                takes.append(g.generate_take(Body(h), g.TRAINING_STYLE, cat, [grid[k], grid[7 + k]],
+                                             np.random.default_rng(k)))
+        return P.build_clips(takes, [(0, 1), (1, 0), (2, 3), (3, 2)], np.random.default_rng(0), 'angle')
+
+    def model(self):
+        torch.manual_seed(7)
+        m = train.make_model('moe').double()
+        return m
+
+    def test_feeding_off_is_teacher_forcing(self):
+        torch.set_num_threads(1)
+        u, a, y, targets, pos_scale = (torch.from_numpy(v).double() for v in paired_clips())
+        m = self.model()
+        uw, aw = train.windows(u, a)
+        m.train()
+        torch.manual_seed(0)
+        tf = m(uw, aw).reshape(len(u), 10, -1)
+        torch.manual_seed(0)
+        self.assertTrue(torch.equal(train.rollout_outputs(m, u, a, targets, pos_scale, 0.0), tf))
+        # The sequential path with nothing fed back gives the same frames (eval mode:
+        # batch-norm statistics are then the running ones, not the batch's).
+        m.eval()
+        tf = m(uw, aw).reshape(len(u), 10, -1)
+        seq = train.rollout_outputs(m, u, a, targets, pos_scale, 1e-300)
+        torch.testing.assert_close(seq, tf, atol=1e-12, rtol=0)
+
+    def test_full_feedback_is_the_engine_loop(self):
+        # feed 1: frame 20 + k sees the true rows up to 19 and the network's own rows
+        # 20..19+k, computed as rollout.py (the engine's loop) computes them.
+        from features import avatar_row_from_output, scale_output_positions
+        u, a, y, targets, pos_scale = paired_clips()
+        m = self.model().eval()
+        got = train.rollout_outputs(m, *(torch.from_numpy(v).double() for v in (u, a, targets, pos_scale)),
+                                    1.0).detach().numpy()
+        rows = a.astype(np.float64).copy()
+        want = np.zeros_like(got)
+        with torch.no_grad():
+            for k in range(10):
+                yk = m(torch.from_numpy(u[:, k + 1:k + 21]).double(), torch.from_numpy(rows[:, k:k + 20])).numpy()
+                want[:, k] = yk
+                t = 20 + k
+                if k < 9:
+                    own = scale_output_positions(yk, pos_scale[:, None])
+                    rows[:, t] = avatar_row_from_output(own, targets[:, t], a[:, t, 15])
+        np.testing.assert_allclose(got, want, atol=1e-7)   # arccos (numpy) against atan2 (torch)
+        uw, aw = train.windows(*(torch.from_numpy(v).double() for v in (u, a)))
+        tf = m(uw, aw).reshape(len(u), 10, -1).detach().numpy()
+        np.testing.assert_allclose(got[:, 0], tf[:, 0], atol=1e-12)       # frame 20 sees only true rows
+        self.assertGreater(np.abs(got[:, 9] - tf[:, 9]).max(), 1e-4)      # frame 29 sees 9 own rows
+
+    def test_gradient_flows_through_the_loop(self):
+        u, a, y, targets, pos_scale = (torch.from_numpy(v).double() for v in paired_clips())
+        m = self.model().eval()
+        out = train.rollout_outputs(m, u, a, targets, pos_scale, 1.0)
+        # Frame 21's output depends on frame 20's through the fed-back row.
+        w = m.motion_decoder.b_l2
+        g_last = torch.autograd.grad(out[:, 1].sum(), w, retain_graph=True)[0]
+        g_direct = torch.autograd.grad(train.rollout_outputs(m, u, a, targets, pos_scale, 0.0)[:, 1].sum(), w)[0]
+        self.assertGreater((g_last - g_direct).abs().max().item(), 1e-6)
+
+    def test_rolled_out_loss_equals_teacher_forced_when_feeding_is_off(self):
+        torch.set_num_threads(1)
+        u, a, y, targets, pos_scale = (torch.from_numpy(v) for v in paired_clips())
+        kw = dict(tip_weight=5.0, smooth_weight=1.0)
+        t1 = train.Trainer(args(**kw))
+        t2 = train.Trainer(args(closed_loop_prob=0.5, **kw))
+        l1 = [t1.step(u, a, y) for _ in range(2)]
+        l2 = [t2.step(u, a, y, targets, pos_scale, feed_prob=0.0) for _ in range(2)]
+        self.assertEqual(l1, l2)
+        for p1, p2 in zip(t1.model.parameters(), t2.model.parameters()):
+            self.assertTrue(torch.equal(p1, p2))
+        t3 = train.Trainer(args(closed_loop_prob=0.5, **kw))
+        l3 = t3.step(u, a, y, targets, pos_scale, feed_prob=1.0, generator=torch.Generator().manual_seed(0))
+        self.assertNotEqual(l3[0], l1[0][0])
+
+    def test_feed_probability_ramp(self):
+        a = args(closed_loop_prob=0.8, closed_loop_start=10, closed_loop_ramp=4)
+        self.assertEqual([train.feed_probability(a, e) for e in (0, 9, 10, 11, 13, 50)],
+                         [0.0, 0.0, 0.2, 0.4, 0.8, 0.8])
+        self.assertEqual(train.feed_probability(args(), 100), 0.0)
+
+
 class Options(unittest.TestCase):
     def test_snapshots_and_weights_in_a_tiny_run(self):
         torch.set_num_threads(1)
@@ -133,6 +261,15 @@ class Options(unittest.TestCase):
             st = torch.load(os.path.join(out, 'snapshots', 'epoch-00001.pt'))
             self.assertEqual((st['epoch'], st['args']['tip_weight'], st['args']['smooth_weight']), (1, 5.0, 1.0))
             self.assertTrue(os.path.exists(os.path.join(out, 'model.pt')))
+            # Fine-tuning the result with the closed loop: starts from its weights.
+            out2 = os.path.join(d, 'run2')
+            train.main(['--takes', takes_dir, '--out', out2, '--epochs-easy', '0', '--epochs-hard', '2',
+                        '--easy-pairs', '2', '--hard-pairs', '2', '--batch', '2', '--tip-weight', '5',
+                        '--smooth-weight', '1', '--lr', '1e-2', '--ema', '0.9', '--init', os.path.join(out, 'model.pt'),
+                        '--closed-loop-prob', '1', '--closed-loop-ramp', '2'])
+            st = torch.load(os.path.join(out2, 'checkpoint.pt'))
+            self.assertEqual([h['feed_prob'] for h in st['history']], [0.5, 1.0])
+            self.assertTrue(all(np.isfinite(h['rec']) for h in st['history']))
 
 
 if __name__ == '__main__':
