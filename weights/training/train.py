@@ -129,6 +129,29 @@ def smoothness_loss(y_hat, y):
     return loss
 
 
+def _position_tracks(y):
+    return torch.cat([y[..., 6:9], y[..., 15:18], tip_from_output_t(y)], dim=-1)
+
+
+def difference_loss(y_hat, y_out, order):
+    """L1 between predicted and true frame differences of the given order of the head,
+    wrist and root-frame fingertip positions over the output frames themselves (no
+    seam with the true past: a constant offset costs nothing, only the motion's shape
+    does), metres per frame^order."""
+    d = lambda z: torch.diff(_position_tracks(z), n=order, dim=1)
+    return (d(y_hat) - d(y_out)).abs().sum(-1).mean()
+
+
+def jerk_loss(y_hat, y_out):
+    """Third differences: frame-to-frame jitter."""
+    return difference_loss(y_hat, y_out, 3)
+
+
+def velocity_loss(y_hat, y_out):
+    """First differences: a late start and a catching-up burst both cost here."""
+    return difference_loss(y_hat, y_out, 1)
+
+
 class Trainer:
     def __init__(self, args):
         self.args = args
@@ -191,6 +214,10 @@ class Trainer:
             extra = extra + self.args.tip_weight * tip_loss(y_hat, y_out)
         if getattr(self.args, 'smooth_weight', 0.0) > 0:
             extra = extra + self.args.smooth_weight * smoothness_loss(y_hat, y)
+        if getattr(self.args, 'jerk_weight', 0.0) > 0:
+            extra = extra + self.args.jerk_weight * jerk_loss(y_hat, y_out)
+        if getattr(self.args, 'velocity_weight', 0.0) > 0:
+            extra = extra + self.args.velocity_weight * velocity_loss(y_hat, y_out)
         past = y[:, WINDOW - OUTPUT_FRAMES:WINDOW]
         real = y[:, WINDOW - OUTPUT_FRAMES:]
         fake = torch.cat([past, y_hat], dim=1)
@@ -257,6 +284,12 @@ def main(argv=None):
                    help='weight of the L1 loss on the root-frame fingertip (metres); 0: eq. 5 only')
     p.add_argument('--smooth-weight', type=float, default=0.0,
                    help='weight of the L1 loss on the 2nd and 3rd frame differences of the output motion')
+    p.add_argument('--jerk-weight', type=float, default=0.0,
+                   help='weight of the L1 loss on the third differences of head, wrist and fingertip '
+                        'positions within the 10 output frames (rolled out with --closed-loop-prob)')
+    p.add_argument('--velocity-weight', type=float, default=0.0,
+                   help='weight of the L1 loss on the first differences of head, wrist and fingertip '
+                        'positions within the 10 output frames')
     p.add_argument('--closed-loop-prob', type=float, default=0.0,
                    help='if > 0, the avatar rows of the 10 output frames are fed back from the network\'s '
                         'own outputs with up to this probability (scheduled sampling; all losses then see '

@@ -233,6 +233,21 @@ class ClosedLoop(unittest.TestCase):
         l3 = t3.step(u, a, y, targets, pos_scale, feed_prob=1.0, generator=torch.Generator().manual_seed(0))
         self.assertNotEqual(l3[0], l1[0][0])
 
+    def test_jerk_loss_sees_jitter_not_offsets(self):
+        u, a, y, targets, pos_scale = (torch.from_numpy(v).double() for v in paired_clips())
+        out = y[:, 20:30]
+        self.assertEqual(train.jerk_loss(out, out).item(), 0.0)
+        shifted = out.clone()
+        shifted[..., 6:9] += 0.05
+        shifted[..., 15:18] += 0.05       # head, hand and so the tip 5 cm off: no jerk
+        self.assertLess(train.jerk_loss(shifted, out).item(), 1e-12)
+        noisy = out.clone()
+        noisy[:, 4, 15] += 0.001          # a 1 mm blip of the wrist: third differences 1, 3, 3, 1 mm
+        self.assertAlmostEqual(train.jerk_loss(noisy, out).item(), 2 * 8 * 0.001 / 7, places=9)
+        # First differences: the blip enters and leaves (1 mm twice, wrist and tip) over 9 steps.
+        self.assertAlmostEqual(train.velocity_loss(noisy, out).item(), 2 * 2 * 0.001 / 9, places=9)
+        self.assertLess(train.velocity_loss(shifted, out).item(), 1e-12)
+
     def test_feed_probability_ramp(self):
         a = args(closed_loop_prob=0.8, closed_loop_start=10, closed_loop_ramp=4)
         self.assertEqual([train.feed_probability(a, e) for e in (0, 9, 10, 11, 13, 50)],
