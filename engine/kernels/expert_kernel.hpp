@@ -41,37 +41,62 @@ DEIXIS_SIMD_INLINE Vec<kKernelHidden> expert_hidden(const PackedExperts<In, OutP
   return elu(fma(blend, V::load(w.bn_scale), V::load(w.bn_shift)));
 }
 
-/// o[OutP] = sum over the `Sides` (1 or 2) of sum_e W1_e^T (g_e h) + g_e b1_e.
-/// Two accumulators per output vector (even and odd experts) keep the
-/// chains short.
-template <int Sides, int In, int OutP>
-DEIXIS_SIMD_INLINE void expert_output(const PackedExperts<In, OutP>& w, const Vec<kKernelHidden> (&h)[Sides],
-                                      const float* const (&gate)[Sides], float* out) {
+/// Frames whose second layer runs together (expert_output): each weight
+/// column is loaded once for all of them. As many as the accumulators fit
+/// in the registers: 32 zmm (AVX-512), 32 q (NEON), 16 ymm (AVX2), 16 xmm.
+#if DEIXIS_SIMD_MAX_LANES >= 16
+inline constexpr int kKernelFrameBlock = 4;
+#elif DEIXIS_SIMD_MAX_LANES >= 8 || defined(DEIXIS_SIMD_NEON)
+inline constexpr int kKernelFrameBlock = 2;
+#else
+inline constexpr int kKernelFrameBlock = 1;
+#endif
+
+/// For F frames f: out[f][OutP] = sum over the `Sides` (1 or 2) of
+/// sum_e W1_e^T (g_e h) + g_e b1_e. The layer is bound by its loads (a
+/// weight column and a broadcast per fma), so the F frames share each
+/// column load; two accumulators per frame and output vector (even and odd
+/// experts) keep the chains short.
+template <int F, int Sides, int In, int OutP>
+DEIXIS_SIMD_INLINE void expert_output(const PackedExperts<In, OutP>& w, const Vec<kKernelHidden> (&h)[F][Sides],
+                                      const float* const (&gate)[F][Sides], float* const (&out)[F]) {
   using V = Vec<kKernelHidden>;
   constexpr int kOut = OutP / kKernelHidden;
-  alignas(64) float gh[kKernelExperts][kKernelHidden];  // g_e h, summed over the sides
-  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) {
-    V v = h[0] * V::set1(gate[0][e]);
-    if constexpr (Sides == 2) v = fma(h[1], V::set1(gate[1][e]), v);
-    v.store(gh[e]);
-  }
-  V acc[2][kOut];
-  DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) {
-    acc[0][o] = V::zero();
-    acc[1][o] = V::zero();
-  }
-  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) {
-    float g = gate[0][e];
-    if constexpr (Sides == 2) g += gate[1][e];
-    const V ge = V::set1(g);
-    DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) acc[e & 1][o] = fma(V::load(w.b1[e] + o * kKernelHidden), ge, acc[e & 1][o]);
-    DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) {
-      const V ghk = V::set1(gh[e][k]);
-      DEIXIS_UNROLL for (int o = 0; o < kOut; ++o)
-        acc[e & 1][o] = fma(V::load(w.w1[e][k] + o * kKernelHidden), ghk, acc[e & 1][o]);
+  alignas(64) float gh[F][kKernelExperts][kKernelHidden];  // g_e h, summed over the sides
+  float g[F][kKernelExperts];                              // g_e, summed over the sides
+  DEIXIS_UNROLL for (int f = 0; f < F; ++f) {
+    DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) {
+      V v = h[f][0] * V::set1(gate[f][0][e]);
+      g[f][e] = gate[f][0][e];
+      if constexpr (Sides == 2) {
+        v = fma(h[f][1], V::set1(gate[f][1][e]), v);
+        g[f][e] += gate[f][1][e];
+      }
+      v.store(gh[f][e]);
     }
   }
-  DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) (acc[0][o] + acc[1][o]).store(out + o * kKernelHidden);
+  V acc[F][2][kOut];
+  DEIXIS_UNROLL for (int f = 0; f < F; ++f) {
+    DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) {
+      acc[f][0][o] = V::zero();
+      acc[f][1][o] = V::zero();
+    }
+  }
+  DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) {
+    DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) {
+      const V b = V::load(w.b1[e] + o * kKernelHidden);
+      DEIXIS_UNROLL for (int f = 0; f < F; ++f) acc[f][e & 1][o] = fma(b, V::set1(g[f][e]), acc[f][e & 1][o]);
+    }
+    DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) {
+      DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) {
+        const V col = V::load(w.w1[e][k] + o * kKernelHidden);
+        DEIXIS_UNROLL for (int f = 0; f < F; ++f)
+          acc[f][e & 1][o] = fma(col, V::set1(gh[f][e][k]), acc[f][e & 1][o]);
+      }
+    }
+  }
+  DEIXIS_UNROLL for (int f = 0; f < F; ++f)
+    DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) (acc[f][0][o] + acc[f][1][o]).store(out[f] + o * kKernelHidden);
 }
 
 }  // namespace deixis::DEIXIS_SIMD_NS

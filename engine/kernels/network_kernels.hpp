@@ -63,9 +63,10 @@ DEIXIS_SIMD_INLINE void motion_net(const PackedNetwork& net, const float* c_and_
   alignas(64) float products[kKernelProducts];
   alignas(64) float out[32];
   expert_products(net.motion, c_and_scale, products);
-  const Vec<kKernelHidden> h[1] = {expert_hidden(net.motion, products, gate)};
-  const float* const g[1] = {gate};
-  expert_output<1>(net.motion, h, g, out);
+  const Vec<kKernelHidden> h[1][1] = {{expert_hidden(net.motion, products, gate)}};
+  const float* const g[1][1] = {{gate}};
+  float* const o[1] = {out};
+  expert_output<1>(net.motion, h, g, o);
   DEIXIS_UNROLL for (int k = 0; k < kKernelOutputs; ++k) y[k] = out[k];
 }
 
@@ -79,22 +80,33 @@ DEIXIS_SIMD_INLINE const float* ring_column(const float* products, int first, in
 
 template <int S>
 inline void forward_block(const PackedNetwork& net, const ForwardArgs* a) {
+  constexpr int F = kKernelFrameBlock;
+  static_assert(kKernelFrames % F == 0, "the window splits into frame blocks");
   alignas(64) float z[S][kKernelFrames][kKernelHidden];  // z_user + z_avatar per frame
-  // AngleNet of frame t for every avatar of the block (eq. 2, both windows).
-  auto angle_frame = [&](int t) {
+  // AngleNet of frames t .. t + F - 1 for every avatar of the block (eq. 2,
+  // both windows), F frames sharing each weight column load
+  // (expert_output). Frames i + F .. i + 2F - 1 are computed while the
+  // recurrent module's steps i .. i + F - 1 run: throughput-bound work beside
+  // the latency-bound steps.
+  auto angle_frames = [&](int t) {
     DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
-      const float* const g[2] = {a[s].gate_user + t * kKernelExperts, a[s].gate_avatar + t * kKernelExperts};
-      const Vec<kKernelHidden> h[2] = {
-          expert_hidden(net.angle, ring_column(a[s].products_user, a[s].user_first, t), g[0]),
-          expert_hidden(net.angle, ring_column(a[s].products_avatar, a[s].avatar_first, t), g[1])};
-      expert_output<2>(net.angle, h, g, z[s][t]);
+      const float* g[F][2];
+      Vec<kKernelHidden> h[F][2];
+      float* out[F];
+      DEIXIS_UNROLL for (int f = 0; f < F; ++f) {
+        g[f][0] = a[s].gate_user + (t + f) * kKernelExperts;
+        g[f][1] = a[s].gate_avatar + (t + f) * kKernelExperts;
+        h[f][0] = expert_hidden(net.angle, ring_column(a[s].products_user, a[s].user_first, t + f), g[f][0]);
+        h[f][1] = expert_hidden(net.angle, ring_column(a[s].products_avatar, a[s].avatar_first, t + f), g[f][1]);
+        out[f] = z[s][t + f];
+      }
+      expert_output<F>(net.angle, h, g, out);
     }
   };
+  angle_frames(0);
   alignas(64) float c[S][kKernelHidden + 1];
   const float* x[S];
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) x[s] = z[s][0];
-  angle_frame(0);
-  // Frame i + 1's AngleNet is computed while the recurrent module's step i runs.
   gru2_run<kKernelFrames>(
       net.recurrent0, net.recurrent1, x, kKernelHidden,
       [&](int t, const GruState<kKernelHidden, S>& st) {
@@ -103,7 +115,7 @@ inline void forward_block(const PackedNetwork& net, const ForwardArgs* a) {
           DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) c[s][k] = st.h_floats[s][k];
       },
       [&](int i) {
-        if (i + 1 < kKernelFrames) angle_frame(i + 1);
+        if (i % F == 0 && i + F < kKernelFrames) angle_frames(i + F);
       });
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
     c[s][kKernelHidden] = a[s].avatar_scale;

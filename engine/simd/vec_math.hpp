@@ -9,10 +9,15 @@
 // 2^n built in the exponent bits. Relative error <= 2 ulp on the clamped
 // range (tests/engine/vec_math_test.cpp measures it against double).
 //
-// logistic(x) = 1 / (1 + exp(-x)): absolute error <= 1.5e-7.
-// tanh(x) = 1 - 2 / (1 + exp(2x)): absolute error <= 3e-7 (it is absolute,
-// not relative, near 0; the network only adds and multiplies tanh values
-// of order 1). Both saturate correctly: the clamp keeps exp finite.
+// tanh(x) = x P(x^2) / Q(x^2) for |x| <= 9, the sign of x beyond (where
+// tanh rounds to +-1 in float): P of degree 5, Q of degree 3 in x^2, a
+// rational fit of our own (weighted least squares iterated towards the
+// minimax, 6e-8 in exact arithmetic), evaluated by Estrin's scheme; absolute
+// error <= 4e-7 in float. No exp: the GRU step has a logistic and a tanh on
+// its critical path, and this is about 40 % shorter than 1 - 2 / (1 + e^2x).
+// logistic(x) = 1/2 + tanh(x/2) / 2: absolute error <= 2e-7.
+// Both errors are absolute, not relative, near 0; the network only adds and
+// multiplies these values of order 1.
 // elu(x) = max(x, 0) + (exp(min(x, 0)) - 1), alpha = 1: exp(0) is exactly 1,
 // so the second term vanishes for x >= 0; absolute error <= 1.5e-7.
 #include "vec.hpp"
@@ -40,15 +45,24 @@ DEIXIS_SIMD_INLINE Vec<N> exp(Vec<N> x) {
 }
 
 template <int N>
-DEIXIS_SIMD_INLINE Vec<N> logistic(Vec<N> x) {
+DEIXIS_SIMD_INLINE Vec<N> tanh(Vec<N> x) {
   using V = Vec<N>;
-  return V::set1(1.0f) / (V::set1(1.0f) + exp(V::zero() - x));
+  x = min(max(x, V::set1(-9.0f)), V::set1(9.0f));
+  const V u = x * x, u2 = u * u, u4 = u2 * u2;
+  const V p01 = fma(V::set1(1.291098125e-01f), u, V::set1(9.999997468e-01f));
+  const V p23 = fma(V::set1(9.196781899e-06f), u, V::set1(2.912270296e-03f));
+  const V p45 = fma(V::set1(1.783777790e-11f), u, V::set1(-1.259352368e-08f));
+  const V q01 = fma(V::set1(4.624421787e-01f), u, V::set1(1.0f));
+  const V q23 = fma(V::set1(2.269734512e-04f), u, V::set1(2.372741732e-02f));
+  const V p = fma(u4, p45, fma(u2, p23, p01));
+  const V q = fma(u2, q23, q01);
+  return (x * p) / q;
 }
 
 template <int N>
-DEIXIS_SIMD_INLINE Vec<N> tanh(Vec<N> x) {
+DEIXIS_SIMD_INLINE Vec<N> logistic(Vec<N> x) {
   using V = Vec<N>;
-  return V::set1(1.0f) - V::set1(2.0f) / (V::set1(1.0f) + exp(x + x));
+  return fma(tanh(x * V::set1(0.5f)), V::set1(0.5f), V::set1(0.5f));
 }
 
 template <int N>
