@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,6 +74,20 @@ int bad_usage(const std::string& why) {
 }
 
 // USB ids are hexadecimal, as lsusb prints them; "0x" is optional.
+/// An option's number: all of `text` a number in [lo, hi] (false for none,
+/// trailing characters or a NaN).
+bool parse_number(const char* text, double lo, double hi, double& out) {
+  if (text == nullptr) return false;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(v >= lo && v <= hi)) return false;
+  out = v;
+  return true;
+}
+
+constexpr double kPositive = std::numeric_limits<double>::denorm_min();
+constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+
 bool parse_id(const char* text, std::uint16_t& out) {
   if (!text || !*text) return false;
   const char* p = text;
@@ -156,10 +171,8 @@ int run_record(int argc, char** argv) {
       if (!v) return bad_usage("record: --serial needs a value");
       serial = v;
     } else if (a == "--seconds") {
-      const char* v = value("--seconds");
-      char* end = nullptr;
-      seconds = v ? std::strtod(v, &end) : -1.0;
-      if (!v || *end != '\0' || !(seconds > 0.0)) return bad_usage("record: --seconds needs a positive number");
+      if (!parse_number(value("--seconds"), kPositive, kNoLimit, seconds))
+        return bad_usage("record: --seconds needs a positive number");
     } else if (!a.empty() && a[0] == '-') {
       return bad_usage("record: unknown option '" + a + "'");
     } else if (out.empty()) {
@@ -457,9 +470,7 @@ int run_track(int argc, char** argv) {
       (a == "--stations" ? stations_path : poses_out) = v;
       ++i;
     } else if (a == "--seconds") {
-      char* end = nullptr;
-      seconds = v ? std::strtod(v, &end) : -1.0;
-      if (!v || *end != '\0' || !(seconds > 0.0)) return bad_usage("track: --seconds needs a positive number");
+      if (!parse_number(v, kPositive, kNoLimit, seconds)) return bad_usage("track: --seconds needs a positive number");
       ++i;
     } else {
       return bad_usage("track: unknown argument '" + a + "'");
@@ -642,18 +653,12 @@ int run_calibrate(int argc, char** argv) {
       (a == "--device" ? serial : stations_path) = v;
       ++i;
     } else if (a == "--seconds") {
-      char* end = nullptr;
-      const double s = v ? std::strtod(v, &end) : -1.0;
-      if (!v || *end != '\0' || !(s >= 0.5 && s <= 60.0))
+      if (!parse_number(v, 0.5, 60.0, settings.still_seconds))
         return bad_usage("calibrate: --seconds needs a number of seconds from 0.5 to 60");
-      settings.still_seconds = s;
       ++i;
     } else if (a == "--from") {
-      char* end = nullptr;
-      const double s = v ? std::strtod(v, &end) : -1.0;
-      if (!v || *end != '\0' || !(s >= 0.0 && s <= 86400.0))
+      if (!parse_number(v, 0.0, 86400.0, settings.earliest_start_s))
         return bad_usage("calibrate: --from needs a number of seconds (0 or more)");
-      settings.earliest_start_s = s;
       ++i;
     } else if (!a.empty() && a[0] == '-') {
       return bad_usage("calibrate: unknown option '" + a + "'");

@@ -9,17 +9,22 @@ namespace deixis::devices {
 
 Result<std::unique_ptr<CaptureDevices>> CaptureDevices::open(const std::string& path) {
   Result<std::unique_ptr<CaptureDevices>> out;
-  GunzipResult file = read_maybe_gzip(path);
-  if (!file.error.empty()) {
-    out.status = Status::error(file.error);
+  // A raw recording is held whole (kMaxHeldBytes); a pcap streams.
+  GunzipResult head = read_head_maybe_gzip(path, 8);
+  if (!head.error.empty()) {
+    out.status = Status::error(head.error);
     return out;
   }
   auto c = std::unique_ptr<CaptureDevices>(new CaptureDevices());
-  const ByteView bytes{file.data.data(), file.data.size()};
-  if (bytes.size >= 8 && std::equal(bytes.data, bytes.data + 8, "DXHIDREC")) {
+  if (head.data.size() >= 8 && std::equal(head.data.begin(), head.data.begin() + 8, "DXHIDREC")) {
+    GunzipResult file = read_maybe_gzip(path);
+    if (!file.error.empty()) {
+      out.status = Status::error(file.error);
+      return out;
+    }
     c->recording_ = std::make_unique<RecordingHidDevice>();
     if (std::string e = c->recording_->load_bytes(std::move(file.data)); !e.empty()) {
-      out.status = Status::error("'" + path + "': " + e);
+      out.status = Status::error(path + ": " + e);
       return out;
     }
     c->devices_.push_back(c->recording_.get());
@@ -27,9 +32,9 @@ Result<std::unique_ptr<CaptureDevices>> CaptureDevices::open(const std::string& 
     return out;
   }
   std::string error;
-  c->capture_ = UsbmonCapture::from_bytes(bytes, error);
+  c->capture_ = UsbmonCapture::load(path, error);
   if (!c->capture_) {
-    out.status = Status::error("'" + path + "': " + error);
+    out.status = Status::error(error);
     return out;
   }
   // The companion file is optional: without it devices have no vid/pid names.
@@ -43,7 +48,7 @@ Result<std::unique_ptr<CaptureDevices>> CaptureDevices::open(const std::string& 
     c->devices_.push_back(c->replays_.back().get());
   }
   if (c->devices_.empty()) {
-    out.status = Status::error("'" + path + "': no device sent anything in this capture");
+    out.status = Status::error(path + ": no device sent anything in this capture");
     return out;
   }
   out.value = std::move(c);

@@ -27,7 +27,6 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
                            const LightTrackerSettings& settings)
     : stations_(stations.size() > kMaxStations ? std::vector<BaseStation>(stations.begin(), stations.begin() + kMaxStations)
                                                : stations),
-      raw_to_model_(64, -1),
       sensor_count_(static_cast<int>(std::min<std::size_t>(config.sensor_count(), kMaxSensors))),
       head_model_(axes_pose(config.head)),
       imu_model_(axes_pose(config.imu_axes)),
@@ -37,31 +36,11 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
       solver_lh1_(LighthouseModelKind::lh1, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
       filter_(settings.filter, imu_model_),
       readings_(stations_.size()) {
-  // The configuration's channelMap lists, per model index, the raw sensor channel it arrives on.
-  if (config.channel_map.empty()) {
-    for (int k = 0; k < sensor_count_; ++k) raw_to_model_[static_cast<std::size_t>(k)] = k;
-  } else {
-    for (std::size_t k = 0; k < config.channel_map.size() && static_cast<int>(k) < sensor_count_; ++k) {
-      const int raw = config.channel_map[k];
-      if (raw >= 0 && raw < static_cast<int>(raw_to_model_.size())) raw_to_model_[static_cast<std::size_t>(raw)] = static_cast<int>(k);
-    }
-  }
+  raw_to_model_ = config.model_sensor_of_raw_channel(sensor_count_);
   station_of_channel_.fill(-1);
   for (std::size_t i = 0; i < stations_.size(); ++i)
     if (stations_[i].channel >= 0 && stations_[i].channel < kLh2Channels)
       station_of_channel_[static_cast<std::size_t>(stations_[i].channel)] = static_cast<int>(i);
-}
-
-std::uint64_t LightTracker::unwrap(std::uint32_t ticks32) {
-  if (!have_clock_) {
-    have_clock_ = true;
-    clock_ = ticks32;
-    return clock_;
-  }
-  const auto step = static_cast<std::int32_t>(ticks32 - static_cast<std::uint32_t>(clock_));
-  const std::uint64_t t = static_cast<std::uint64_t>(static_cast<std::int64_t>(clock_) + step);
-  if (step > 0) clock_ = t;  // the clock follows the newest event; late events map behind it
-  return t;
 }
 
 int LightTracker::mapped_sensor(int raw) {
@@ -88,12 +67,7 @@ void LightTracker::on_light(const LightPulse& p) {
   const int sensor = mapped_sensor(p.sensor);
   if (sensor < 0) return;
   Reading& r = readings_[static_cast<std::size_t>(station)][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(a.plane)];
-  r.have = true;
-  r.ticks = unwrap(p.start_ticks);
-  r.plane = a.plane;
-  r.angle = a.angle;
-  r.ambiguous = a.ambiguous;
-  r.other_angle = a.phase - (a.plane == 0 ? 4.0 : 2.0) * kPi / 3.0;
+  r = sweep_reading(a, clock_.unwrap(p.start_ticks));
 }
 
 void LightTracker::on_lh1_pulse(const LightPulse& p) {
@@ -103,7 +77,7 @@ void LightTracker::on_lh1_pulse(const LightPulse& p) {
 
 void LightTracker::on_lh1_event(const Lh1Event& e) {
   if (e.kind == Lh1Event::Kind::flash) {
-    const std::uint64_t now = unwrap(e.ticks);
+    const std::uint64_t now = clock_.unwrap(e.ticks);
     auto& station = lh1_slot_station_[static_cast<std::size_t>(e.slot)];
     const BaseStation& ootx = lh1_.ootx_station(e.slot);
     if (station < 0 && ootx.has_calibration) {
@@ -127,7 +101,7 @@ void LightTracker::on_lh1_event(const Lh1Event& e) {
   if (sensor < 0) return;
   Reading& r = readings_[static_cast<std::size_t>(station)][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(e.axis)];
   r.have = true;
-  r.ticks = unwrap(e.ticks);
+  r.ticks = clock_.unwrap(e.ticks);
   r.plane = e.axis;
   r.angle = e.angle;
   r.ambiguous = false;
@@ -136,7 +110,7 @@ void LightTracker::on_lh1_event(const Lh1Event& e) {
 
 void LightTracker::on_sync(const LightSync& s) {
   if (s.channel >= kLh2Channels) return;
-  const std::uint64_t now = unwrap(s.ticks);
+  const std::uint64_t now = clock_.unwrap(s.ticks);
   if (angles_.on_sync(s)) {
     const int station = station_of_channel_[s.channel];
     if (station >= 0) solver_.set_calibration(station, angles_.ootx_station(s.channel).calibration);

@@ -23,6 +23,8 @@
 #include "lh2_angles.hpp"
 #include "light_solver.hpp"
 #include "pose_filter.hpp"
+#include "sweep_reading.hpp"
+#include "tick_clock.hpp"
 #include "vive_config.hpp"
 #include "vive_driver.hpp"
 
@@ -116,14 +118,7 @@ class LightTracker final : public ViveEventSink {
   const Pose& imu_model() const { return imu_model_; }
 
  private:
-  struct Reading {
-    bool have = false;
-    std::uint64_t ticks = 0;
-    double angle = 0.0, other_angle = 0.0;
-    bool ambiguous = false;
-    int plane = 0;
-  };
-  std::uint64_t unwrap(std::uint32_t ticks32);
+  using Reading = SweepReading;
   void solve(std::uint64_t now_ticks, bool lh1);
   void on_lh1_pulse(const LightPulse& p);
   void on_lh1_event(const Lh1Event& e);
@@ -146,8 +141,7 @@ class LightTracker final : public ViveEventSink {
   // readings_[station][sensor][plane]
   std::vector<std::array<std::array<Reading, 2>, kMaxSensors>> readings_;
   std::array<LightMeasurement, kMaxMeasurements> batch_{};
-  bool have_clock_ = false;
-  std::uint64_t clock_ = 0;
+  TickClock clock_;
   std::uint64_t host_ns_ = 0;
   bool have_pose_ = false;
   bool have_imu_ = false;

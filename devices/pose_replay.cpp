@@ -4,10 +4,8 @@
 #include <fstream>
 #include <iterator>
 
-#include "gzip_file.hpp"
+#include "capture_devices.hpp"
 #include "io/file_io.hpp"
-#include "raw_recording.hpp"
-#include "usbmon_capture.hpp"
 #include "vive_driver.hpp"
 
 namespace deixis::devices {
@@ -37,12 +35,12 @@ struct Tee final : ViveEventSink {
   }
 };
 
-template <typename Replay>
-void track_device(Replay& replay, const std::vector<BaseStation>& stations, const LightTrackerSettings& settings,
-                  PoseReplay& out) {
+void track_device(CaptureDevices& capture, std::size_t index, const std::vector<BaseStation>& stations,
+                  const LightTrackerSettings& settings, PoseReplay& out) {
+  HidDevice& replay = capture.device(index);
   ViveDriver driver(replay);
   driver.initialise();
-  replay.on_host_feature = [&driver](ByteView sent) { driver.on_host_feature(sent); };
+  capture.on_host_feature(index, [&driver](ByteView sent) { driver.on_host_feature(sent); });
   if (!driver.config() || driver.config()->sensor_count() == 0) return;
   DevicePoses d;
   d.serial = driver.config()->serial;
@@ -84,41 +82,13 @@ Result<PoseReplay> replay_poses(const std::string& capture_path, const std::stri
     return out;
   }
   out.value.stations = stations.value;
-  // A raw recording is held whole (kMaxHeldBytes); a pcap streams.
-  GunzipResult head = read_head_maybe_gzip(capture_path, 8);
-  if (!head.error.empty()) {
-    out.status = Status::error(head.error);
-    return out;
-  }
-  if (head.data.size() >= 8 && std::equal(head.data.begin(), head.data.begin() + 8, "DXHIDREC")) {
-    GunzipResult file = read_maybe_gzip(capture_path);
-    if (!file.error.empty()) {
-      out.status = Status::error(file.error);
-      return out;
-    }
-    RecordingHidDevice recording;
-    if (std::string e = recording.load_bytes(std::move(file.data)); !e.empty()) {
-      out.status = Status::error(capture_path + ": " + e);
-      return out;
-    }
-    track_device(recording, out.value.stations, settings, out.value);
-    return out;
-  }
-  std::string error;
-  auto capture = UsbmonCapture::load(capture_path, error);
+  Result<std::unique_ptr<CaptureDevices>> capture = CaptureDevices::open(capture_path);
   if (!capture) {
-    out.status = Status::error(error);
+    out.status = capture.status;
     return out;
   }
-  if (std::string text; deixis::read_file(capture_path + ".usbdevs", text, std::size_t(1) << 20)) {
-    std::string bad;
-    capture->apply_usbdevs(parse_usbdevs(text, &bad));
-  }
-  for (const CapturedDevice& d : capture->devices()) {
-    if (d.steps.empty()) continue;
-    ReplayHidDevice replay(d);
-    track_device(replay, out.value.stations, settings, out.value);
-  }
+  for (std::size_t i = 0; i < capture.value->size(); ++i)
+    track_device(*capture.value, i, out.value.stations, settings, out.value);
   return out;
 }
 

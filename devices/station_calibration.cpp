@@ -8,13 +8,12 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "capture_devices.hpp"
 #include "gzip_file.hpp"
 #include "io/file_io.hpp"
 #include "libsurvive_log.hpp"
 #include "light_tracker.hpp"
 #include "lighthouse_model.hpp"
-#include "raw_recording.hpp"
-#include "usbmon_capture.hpp"
 
 namespace deixis::devices {
 
@@ -109,17 +108,9 @@ Pose axes_pose(const ViveConfig::Axes& a) { return a.present ? pose_from_axes(a.
 StationCalibrationRecorder::StationCalibrationRecorder(const ViveConfig& config, const StationCalibrationSettings& settings)
     : config_(config),
       settings_(settings),
-      raw_to_model_(64, -1),
       sensor_count_(static_cast<int>(std::min<std::size_t>(config.sensor_count(), kMaxSensors))),
       readings_(kLh2Channels) {
-  if (config.channel_map.empty()) {
-    for (int k = 0; k < sensor_count_; ++k) raw_to_model_[static_cast<std::size_t>(k)] = k;
-  } else {
-    for (std::size_t k = 0; k < config.channel_map.size() && static_cast<int>(k) < sensor_count_; ++k) {
-      const int raw = config.channel_map[k];
-      if (raw >= 0 && raw < static_cast<int>(raw_to_model_.size())) raw_to_model_[static_cast<std::size_t>(raw)] = static_cast<int>(k);
-    }
-  }
+  raw_to_model_ = config.model_sensor_of_raw_channel(sensor_count_);
 }
 
 void StationCalibrationRecorder::begin_report(std::uint64_t host_ns) {
@@ -128,18 +119,6 @@ void StationCalibrationRecorder::begin_report(std::uint64_t host_ns) {
     have_first_host_ = true;
     first_host_ns_ = host_ns;
   }
-}
-
-std::uint64_t StationCalibrationRecorder::unwrap(std::uint32_t ticks32) {
-  if (!have_clock_) {
-    have_clock_ = true;
-    clock_ = ticks32;
-    return clock_;
-  }
-  const auto step = static_cast<std::int32_t>(ticks32 - static_cast<std::uint32_t>(clock_));
-  const std::uint64_t t = static_cast<std::uint64_t>(static_cast<std::int64_t>(clock_) + step);
-  if (step > 0) clock_ = t;
-  return t;
 }
 
 void StationCalibrationRecorder::on_imu(const ImuSample& s) {
@@ -156,16 +135,12 @@ void StationCalibrationRecorder::on_light(const LightPulse& p) {
   if (sensor < 0 || sensor >= sensor_count_) return;
   channels_seen_ |= 1u << p.channel;
   Reading& r = readings_[p.channel][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(a.plane)];
-  r.have = true;
-  r.ticks = unwrap(p.start_ticks);
-  r.angle = a.angle;
-  r.ambiguous = a.ambiguous;
-  r.other_angle = a.phase - (a.plane == 0 ? 4.0 : 2.0) * kPi / 3.0;
+  r = sweep_reading(a, clock_.unwrap(p.start_ticks));
 }
 
 void StationCalibrationRecorder::on_sync(const LightSync& s) {
   if (s.channel >= kLh2Channels) return;
-  const std::uint64_t now = unwrap(s.ticks);
+  const std::uint64_t now = clock_.unwrap(s.ticks);
   angles_.on_sync(s);
   if (!((channels_seen_ >> s.channel) & 1u)) return;
   const auto window = static_cast<std::uint64_t>(settings_.window_turns * angles_.period_ticks(s.channel));
@@ -445,12 +420,13 @@ namespace {
 
 // Runs one device of a capture through the driver into a recorder; false if it
 // is not the device asked for (or has no light-sensor configuration).
-template <typename Replay>
-bool record_device(Replay& replay, const std::string& serial, const StationCalibrationSettings& settings,
-                   std::vector<BaseStation>& fallback, StationCalibrationResult& out, std::vector<std::string>& seen) {
+bool record_device(CaptureDevices& capture, std::size_t index, const std::string& serial,
+                   const StationCalibrationSettings& settings, std::vector<BaseStation>& fallback,
+                   StationCalibrationResult& out, std::vector<std::string>& seen) {
+  HidDevice& replay = capture.device(index);
   ViveDriver driver(replay);
   driver.initialise();
-  replay.on_host_feature = [&driver](ByteView sent) { driver.on_host_feature(sent); };
+  capture.on_host_feature(index, [&driver](ByteView sent) { driver.on_host_feature(sent); });
   if (!driver.config() || driver.config()->sensor_count() == 0) return false;
   seen.push_back(driver.config()->serial);
   if (!serial.empty() && driver.config()->serial != serial) return false;
@@ -494,35 +470,13 @@ StationCalibrationResult calibrate_from_capture(const std::string& capture_path,
     out.failure = CalibrationFailure::no_imu;
     return out;
   }
-  if (head.data.size() >= 8 && std::equal(head.data.begin(), head.data.begin() + 8, "DXHIDREC")) {
-    GunzipResult file = read_maybe_gzip(capture_path);
-    if (!file.error.empty()) {
-      out.status = Status::error(file.error);
-      return out;
-    }
-    RecordingHidDevice recording;
-    if (std::string e = recording.load_bytes(std::move(file.data)); !e.empty()) {
-      out.status = Status::error(capture_path + ": " + e);
-      return out;
-    }
-    done = record_device(recording, serial, settings, fallback, out, seen);
-  } else {
-    std::string error;
-    auto capture = UsbmonCapture::load(capture_path, error);
-    if (!capture) {
-      out.status = Status::error(error);
-      return out;
-    }
-    if (std::string text; deixis::read_file(capture_path + ".usbdevs", text, std::size_t(1) << 20)) {
-      std::string bad;
-      capture->apply_usbdevs(parse_usbdevs(text, &bad));
-    }
-    for (const CapturedDevice& d : capture->devices()) {
-      if (d.steps.empty()) continue;
-      ReplayHidDevice replay(d);
-      if ((done = record_device(replay, serial, settings, fallback, out, seen))) break;
-    }
+  Result<std::unique_ptr<CaptureDevices>> capture = CaptureDevices::open(capture_path);
+  if (!capture) {
+    out.status = capture.status;
+    return out;
   }
+  for (std::size_t i = 0; i < capture.value->size() && !done; ++i)
+    done = record_device(*capture.value, i, serial, settings, fallback, out, seen);
   if (!done) {
     std::string why = capture_path + ": ";
     if (serial.empty()) {

@@ -31,6 +31,8 @@
 #include "io/status.hpp"
 #include "lh2_angles.hpp"
 #include "light_solver.hpp"
+#include "sweep_reading.hpp"
+#include "tick_clock.hpp"
 #include "vive_config.hpp"
 #include "vive_driver.hpp"
 
@@ -112,12 +114,7 @@ class StationCalibrationRecorder final : public ViveEventSink {
   StationCalibrationResult solve(const std::vector<BaseStation>& fallback) const;
 
  private:
-  struct Reading {
-    bool have = false;
-    std::uint64_t ticks = 0;
-    double angle = 0.0, other_angle = 0.0;
-    bool ambiguous = false;
-  };
+  using Reading = SweepReading;
   struct Batch {
     int channel = 0;
     std::uint64_t host_ns = 0;
@@ -127,7 +124,6 @@ class StationCalibrationRecorder final : public ViveEventSink {
     std::uint64_t host_ns = 0;
     Eigen::Vector3d accel, gyro;
   };
-  std::uint64_t unwrap(std::uint32_t ticks32);
 
   ViveConfig config_;
   StationCalibrationSettings settings_;
@@ -138,8 +134,7 @@ class StationCalibrationRecorder final : public ViveEventSink {
   std::vector<Batch> batches_;
   std::vector<Imu> imu_;
   std::uint32_t channels_seen_ = 0;
-  bool have_clock_ = false;
-  std::uint64_t clock_ = 0;
+  TickClock clock_;
   std::uint64_t host_ns_ = 0;
   bool have_first_host_ = false;
   std::uint64_t first_host_ns_ = 0;

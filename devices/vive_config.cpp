@@ -185,4 +185,17 @@ std::optional<ViveConfig> parse_config_stream(ByteView compressed, std::string* 
   return parse_config_json(text, error);
 }
 
+std::vector<int> ViveConfig::model_sensor_of_raw_channel(int sensors) const {
+  std::vector<int> out(64, -1);
+  if (channel_map.empty()) {
+    for (int k = 0; k < sensors && k < static_cast<int>(out.size()); ++k) out[static_cast<std::size_t>(k)] = k;
+    return out;
+  }
+  for (std::size_t k = 0; k < channel_map.size() && static_cast<int>(k) < sensors; ++k) {
+    const int raw = channel_map[k];
+    if (raw >= 0 && raw < static_cast<int>(out.size())) out[static_cast<std::size_t>(raw)] = static_cast<int>(k);
+  }
+  return out;
+}
+
 }  // namespace deixis::devices

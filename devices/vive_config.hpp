@@ -65,6 +65,10 @@ struct ViveConfig {
   Axes imu_axes;  ///< "imu": where the IMU frame sits
   bool is_hmd() const { return device_class == "hmd"; }
   std::size_t sensor_count() const { return sensor_positions.size(); }
+  /// The inverse of channel_map for the first `sensors` model indices:
+  /// element r is the model index reported on raw channel r (0 .. 63), -1
+  /// for none; without a channel map, raw channel k is model index k.
+  std::vector<int> model_sensor_of_raw_channel(int sensors) const;
 };
 
 /// Parses the inflated JSON. On failure returns nullopt and sets `error`.
