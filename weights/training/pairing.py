@@ -126,12 +126,12 @@ def take_outputs(take, input_kind='angle'):
     return y
 
 
-def clip_starts(n_frames):
-    step = CLIP_LENGTH - CLIP_OVERLAP
-    return list(range(0, n_frames - CLIP_LENGTH + 1, step))
+def clip_starts(n_frames, length=CLIP_LENGTH):
+    step = length - CLIP_OVERLAP
+    return list(range(0, n_frames - length + 1, step))
 
 
-def pair_clips(user, avatar, input_kind='angle', with_targets=False):
+def pair_clips(user, avatar, input_kind='angle', with_targets=False, length=CLIP_LENGTH):
     """Clips of (user rows, avatar rows, avatar outputs), each [k, 30, *].
 
     with_targets: also the avatar's target track [k, 30, 3] (root frame) and the
@@ -141,13 +141,13 @@ def pair_clips(user, avatar, input_kind='angle', with_targets=False):
     """
     u, a = pair_takes(user, avatar)
     ru, ra, ya = rows_for(u, input_kind), rows_for(a, input_kind), take_outputs(a, input_kind)
-    starts = clip_starts(len(ru))
+    starts = clip_starts(len(ru), length)
     pos_scale = a.height_m / 1.70 if (not a.touching and input_kind == 'angle') else 1.0
     if not starts:
         w = ru.shape[1]
-        out = (np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, w)), np.zeros((0, CLIP_LENGTH, 21)))
-        return out + (np.zeros((0, CLIP_LENGTH, 3)), np.zeros(0)) if with_targets else out
-    idx = np.array(starts)[:, None] + np.arange(CLIP_LENGTH)
+        out = (np.zeros((0, length, w)), np.zeros((0, length, w)), np.zeros((0, length, 21)))
+        return out + (np.zeros((0, length, 3)), np.zeros(0)) if with_targets else out
+    idx = np.array(starts)[:, None] + np.arange(length)
     if with_targets:
         return ru[idx], ra[idx], ya[idx], a.target[idx], np.full(len(starts), pos_scale)
     return ru[idx], ra[idx], ya[idx]
@@ -169,12 +169,13 @@ def sample_pairs(takes, rng, n_pairs):
     return pairs
 
 
-def build_clips(takes, pairs, rng, input_kind='angle', with_targets=False):
+def build_clips(takes, pairs, rng, input_kind='angle', with_targets=False, length=CLIP_LENGTH):
     """Clips for the given pairs; touching takes (with pos-rot input, all takes: section
     5.1.1) get a random scale in {0.9, 1, 1.1} each, user and avatar independently.
 
     with_targets adds the avatar's target tracks and output scales (pair_clips);
-    the random draws, and so the clips, are the same either way.
+    the random draws, and so the clips, are the same either way. length: frames per
+    clip (30, the paper's; longer clips give closed-loop training longer rollouts).
     """
     parts = []
     for i, j in pairs:
@@ -182,5 +183,5 @@ def build_clips(takes, pairs, rng, input_kind='angle', with_targets=False):
         if a.touching or input_kind == 'posrot':
             a = scaled(a, TOUCH_SCALES[rng.integers(3)])
             b = scaled(b, TOUCH_SCALES[rng.integers(3)])
-        parts.append(pair_clips(a, b, input_kind, with_targets))
+        parts.append(pair_clips(a, b, input_kind, with_targets, length))
     return tuple(np.concatenate([p[k] for p in parts]).astype(np.float32) for k in range(len(parts[0])))

@@ -24,7 +24,7 @@ import torch
 
 from discriminators import TemporalDiscriminator, lsgan_discriminator_loss, lsgan_generator_loss
 from model import count_parameters, make_model
-from pairing import WINDOW, build_clips, sample_pairs
+from pairing import CLIP_LENGTH, WINDOW, build_clips, sample_pairs
 from takes import read_take
 from torch_geometry import POSITION_COLUMNS, ROTATION_COLUMNS, avatar_row_from_output_t, tip_from_output_t
 
@@ -41,12 +41,14 @@ def load_takes(folder):
 
 
 def windows(user, avatar):
-    """Clips [B, 30, 16] -> the 10 teacher-forced window pairs [B*10, 20, 16].
+    """Clips [B, 30, 16] -> the 10 teacher-forced window pairs [B*10, 20, 16]
+    (a clip of T frames: its T - 20 output frames).
 
     Output frame t = 20..29: user rows t-19..t, avatar rows t-20..t-1.
     """
-    u = user.unfold(1, WINDOW, 1)[:, 1:1 + OUTPUT_FRAMES]      # [B, 10, 16, 20]
-    a = avatar.unfold(1, WINDOW, 1)[:, 0:OUTPUT_FRAMES]
+    n_out = user.shape[1] - WINDOW
+    u = user.unfold(1, WINDOW, 1)[:, 1:1 + n_out]      # [B, 10, 16, 20]
+    a = avatar.unfold(1, WINDOW, 1)[:, 0:n_out]
     flat = lambda w: w.permute(0, 1, 3, 2).reshape(-1, WINDOW, w.shape[2])
     return flat(u), flat(a)
 
@@ -63,17 +65,18 @@ def rollout_outputs(model, user, avatar, targets, pos_scale, feed_prob, generato
     teacher-forced batch of windows() exactly; otherwise the 10 frames run one
     after another, each a forward of the B clips.
     """
+    n_out = user.shape[1] - WINDOW            # 10 for the paper's 30-frame clips
     if feed_prob <= 0.0:
         uw, aw = windows(user, avatar)
-        return model(uw, aw).reshape(user.shape[0], OUTPUT_FRAMES, -1)
+        return model(uw, aw).reshape(user.shape[0], n_out, -1)
     b = user.shape[0]
-    feed = torch.rand(b, OUTPUT_FRAMES - 1, generator=generator) < feed_prob
+    feed = torch.rand(b, n_out - 1, generator=generator) < feed_prob
     rows = list(avatar.unbind(1))
     outs = []
-    for k in range(OUTPUT_FRAMES):
+    for k in range(n_out):
         y_k = model(user[:, k + 1:k + 1 + WINDOW], torch.stack(rows[k:k + WINDOW], dim=1))
         outs.append(y_k)
-        if k < OUTPUT_FRAMES - 1:
+        if k < n_out - 1:
             t = WINDOW + k
             own = avatar_row_from_output_t(y_k, targets[:, t], pos_scale, avatar[:, t, 12:16])
             rows[t] = torch.where(feed[:, k:k + 1], own.to(avatar.dtype), avatar[:, t])
@@ -121,7 +124,7 @@ def smoothness_loss(y_hat, y):
     """
     past = y[:, WINDOW - 3:WINDOW]
     fake = motion_tracks(torch.cat([past, y_hat], dim=1))
-    real = motion_tracks(y[:, WINDOW - 3:WINDOW + OUTPUT_FRAMES])
+    real = motion_tracks(y[:, WINDOW - 3:])
     loss = 0.0
     for order in (2, 3):
         df, dr = torch.diff(fake, n=order, dim=1), torch.diff(real, n=order, dim=1)
@@ -207,7 +210,7 @@ class Trainer:
 
     def step(self, user, avatar, y, targets=None, pos_scale=None, feed_prob=0.0, generator=None):
         y_hat = rollout_outputs(self.model, user, avatar, targets, pos_scale, feed_prob, generator)
-        y_out = y[:, WINDOW:WINDOW + OUTPUT_FRAMES]
+        y_out = y[:, WINDOW:]
         rec = reconstruction_loss(y_hat, y_out)
         extra = 0.0
         if getattr(self.args, 'tip_weight', 0.0) > 0:
@@ -245,7 +248,7 @@ def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch):
         parts = easy_clips
     else:
         hard = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng,
-                           args.input, with_targets)
+                           args.input, with_targets, getattr(args, 'clip_frames', CLIP_LENGTH))
         # Single-target clips stay in the mix so the easy task is not forgotten.
         keep = rng.permutation(len(easy_clips[0]))[:len(hard[0]) // 2]
         parts = [np.concatenate([h, e[keep]]) for h, e in zip(hard, easy_clips)]
@@ -297,6 +300,9 @@ def main(argv=None):
     p.add_argument('--closed-loop-start', type=int, default=0, help='first epoch with feed-back')
     p.add_argument('--closed-loop-ramp', type=int, default=0,
                    help='epochs over which the feed-back probability rises linearly to --closed-loop-prob')
+    p.add_argument('--clip-frames', type=int, default=CLIP_LENGTH,
+                   help='frames per training clip (30: the paper\'s, 10 output frames); longer clips '
+                        'give --closed-loop-prob rollouts of clip-frames - 20 frames')
     p.add_argument('--init', help='start from this state dict (official tensor names, e.g. a shipped '
                                   'model.pt); the discriminators and optimisers start fresh')
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
@@ -315,7 +321,7 @@ def main(argv=None):
     if closed_loop and (args.input != 'angle' or args.model != 'moe'):
         raise SystemExit('--closed-loop-prob needs --model moe --input angle (the avatar row from the output)')
     easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input,
-                             with_targets=closed_loop)
+                             with_targets=closed_loop, length=args.clip_frames)
     print(f'{len(takes)} takes, {len(easy_clips[0])} single-target clips '
           f'({time.time() - t_load:.1f} s)', flush=True)
 

@@ -113,7 +113,7 @@ class ExtraLosses(unittest.TestCase):
 
 
 
-def paired_clips(heights=(1.45, 1.95), seed=0):
+def paired_clips(heights=(1.45, 1.95), seed=0, length=30):
     """Clips with targets of pointing and touching pairs across two body sizes."""
     import pairing as P
     takes = []
@@ -122,7 +122,7 @@ def paired_clips(heights=(1.45, 1.95), seed=0):
         for k, h in enumerate(heights):
             takes.append(g.generate_take(Body(h), g.TRAINING_STYLE, cat, [grid[k], grid[7 + k]],
                                          np.random.default_rng(seed + k)))
-    return P.build_clips(takes, [(0, 1), (1, 0), (2, 3), (3, 2)], np.random.default_rng(seed), 'angle', True)
+    return P.build_clips(takes, [(0, 1), (1, 0), (2, 3), (3, 2)], np.random.default_rng(seed), 'angle', True, length)
 
 
 class ClosedLoop(unittest.TestCase):
@@ -185,28 +185,35 @@ class ClosedLoop(unittest.TestCase):
         torch.testing.assert_close(seq, tf, atol=1e-12, rtol=0)
 
     def test_full_feedback_is_the_engine_loop(self):
+        for length in (30, 50):
+            with self.subTest(length=length):
+                self.check_full_feedback(length)
+
+    def check_full_feedback(self, length):
         # feed 1: frame 20 + k sees the true rows up to 19 and the network's own rows
         # 20..19+k, computed as rollout.py (the engine's loop) computes them.
         from features import avatar_row_from_output, scale_output_positions
-        u, a, y, targets, pos_scale = paired_clips()
+        u, a, y, targets, pos_scale = paired_clips(length=length)
+        n_out = length - 20
+        self.assertEqual(u.shape[1], length)
         m = self.model().eval()
         got = train.rollout_outputs(m, *(torch.from_numpy(v).double() for v in (u, a, targets, pos_scale)),
                                     1.0).detach().numpy()
         rows = a.astype(np.float64).copy()
         want = np.zeros_like(got)
         with torch.no_grad():
-            for k in range(10):
+            for k in range(n_out):
                 yk = m(torch.from_numpy(u[:, k + 1:k + 21]).double(), torch.from_numpy(rows[:, k:k + 20])).numpy()
                 want[:, k] = yk
                 t = 20 + k
-                if k < 9:
+                if k < n_out - 1:
                     own = scale_output_positions(yk, pos_scale[:, None])
                     rows[:, t] = avatar_row_from_output(own, targets[:, t], a[:, t, 15])
         np.testing.assert_allclose(got, want, atol=1e-7)   # arccos (numpy) against atan2 (torch)
         uw, aw = train.windows(*(torch.from_numpy(v).double() for v in (u, a)))
-        tf = m(uw, aw).reshape(len(u), 10, -1).detach().numpy()
+        tf = m(uw, aw).reshape(len(u), n_out, -1).detach().numpy()
         np.testing.assert_allclose(got[:, 0], tf[:, 0], atol=1e-12)       # frame 20 sees only true rows
-        self.assertGreater(np.abs(got[:, 9] - tf[:, 9]).max(), 1e-4)      # frame 29 sees 9 own rows
+        self.assertGreater(np.abs(got[:, -1] - tf[:, -1]).max(), 1e-4)    # the last frame sees its own rows
 
     def test_gradient_flows_through_the_loop(self):
         u, a, y, targets, pos_scale = (torch.from_numpy(v).double() for v in paired_clips())
