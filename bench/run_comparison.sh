@@ -67,6 +67,9 @@ build_one() {  # dir, extra CXX flags
       ${flags:+-DCMAKE_CXX_FLAGS="$flags"} >"$tmp/cmake-$(basename "$dir").log" \
       || { cat "$tmp/cmake-$(basename "$dir").log" >&2; exit 1; }
     cmake --build "$dir" -j2 --target bench_engine engine_calls >&2
+    if cmake --build "$dir" --target help | grep -q bench_pipeline; then
+      cmake --build "$dir" -j2 --target bench_pipeline >&2
+    fi
     if [[ $use_ort == 1 ]] && cmake --build "$dir" --target help | grep -q ort_window_forward; then
       cmake --build "$dir" -j2 --target ort_window_forward >&2
     fi
@@ -107,6 +110,13 @@ loads="C++ $(load)"
 run_cpp "$build" "$tmp/cpp.json"
 loads="$loads; C++ per call $(load)"
 "${pin[@]}" "$build/bench/engine_calls" >"$tmp/calls.json"
+echo '{}' >"$tmp/pipeline.json"
+if [[ -x $build/bench/bench_pipeline ]]; then  # the Avatar frame (network + IK) beside the engine's
+  loads="$loads; pipeline $(load)"
+  "${pin[@]}" "$build/bench/bench_pipeline" --benchmark_filter='^BM_AvatarFrame30$' --benchmark_repetitions="$reps" \
+    --benchmark_min_time=0.1 --benchmark_display_aggregates_only=true \
+    --benchmark_out="$tmp/pipeline.json" --benchmark_out_format=json >&2
+fi
 echo '{}' >"$tmp/ort.json"
 ort_bin="$build/bench/ort/ort_window_forward"
 if [[ -n ${DEIXIS_BENCH_WEIGHTS:-} && $use_ort == 1 && -x $ort_bin ]]; then
@@ -128,9 +138,9 @@ fi
 
 loads="$loads; end $(load)"
 "$py" - "$tmp/cpp.json" "$tmp/torch.json" "$tmp/cpp-native.json" "$weights" "${pin[*]:-none}" "$tmp/ort.json" \
-  "$loads" "$tmp/calls.json" <<'EOF'
+  "$loads" "$tmp/calls.json" "$tmp/pipeline.json" <<'EOF'
 import json, statistics, sys
-cpp_path, torch_path, native_path, weights, pin, ort_path, loads, calls_path = sys.argv[1:9]
+cpp_path, torch_path, native_path, weights, pin, ort_path, loads, calls_path, pipeline_path = sys.argv[1:10]
 
 def per_rep(path):
     """run_name -> (real-time means, cpu-time means) of each repetition, microseconds."""
@@ -147,7 +157,7 @@ def per_rep(path):
             cpu.append(b["cpu_time"] / 1e3)
     return out
 
-cpp, native = per_rep(cpp_path), per_rep(native_path)
+cpp, native, pipeline = per_rep(cpp_path), per_rep(native_path), per_rep(pipeline_path)
 torch = json.load(open(torch_path))
 rows = []  # label, wall median, wall min, cpu median, note
 
@@ -175,6 +185,7 @@ fwd = cpp_row("C++ window forward (BM_WindowForward)", "BM_WindowForward", cpp)
 frame = cpp_row("C++ Retargeter frame (BM_RetargeterFrame)", "BM_RetargeterFrame", cpp)
 moving = cpp_row("C++ frame, moving targets (..MovingTarget)", "BM_RetargeterFrameMovingTarget", cpp)
 cpp_row("C++ features, one row (BM_Features)", "BM_Features", cpp)
+cpp_row("C++ Avatar pipeline frame: network + CCD IK (BM_AvatarFrame30, shipped model)", "BM_AvatarFrame30", pipeline)
 for isa in ("sse2", "avx2", "avx512"):
     cpp_row(f"  C++ window forward, {isa} build (BM_WindowForwardIsa)", f"BM_WindowForwardIsa/{isa}", cpp)
 for name in ("BM_RetargeterBatch/1", "BM_RetargeterBatch/8", "BM_RetargeterBatch/64",
