@@ -11,7 +11,10 @@
 // Prints one JSON object: window_forward (nothing reused), retargeter_frame
 // (the typical frame), retargeter_frame_moving (targets drifting: gates
 // recomputed every frame), batch64 (one RetargeterBatch step of 64 avatars,
-// per avatar-frame), and the kernel build the dispatcher chose.
+// per avatar-frame), and the kernel build the dispatcher chose. Each with the
+// median, minimum and CPU-time median, and the mean: over the session, the
+// frame's mean includes the frames after a target switch that recompute the
+// gates (about a quarter of them), which its median does not show.
 #include <time.h>
 
 #include <algorithm>
@@ -42,7 +45,7 @@ double thread_cpu_us() {
 }
 
 struct Stats {
-  double median_us, min_us, cpu_median_us;
+  double median_us, min_us, cpu_median_us, mean_us;
 };
 
 double median(std::vector<double> v) {
@@ -68,7 +71,9 @@ Stats time_calls(int calls, double per, F&& f) {
     wall.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / per);
     cpu.push_back((c1 - c0) / per);
   }
-  return {median(wall), *std::min_element(wall.begin(), wall.end()), median(cpu)};
+  double sum = 0.0;
+  for (double w : wall) sum += w;
+  return {median(wall), *std::min_element(wall.begin(), wall.end()), median(cpu), sum / static_cast<double>(wall.size())};
 }
 
 deixis::RetargeterConfig config() {  // as bench_engine's
@@ -97,8 +102,8 @@ std::vector<SyntheticFrame> session() {  // bench_engine's eight acts
 }
 
 void print(const char* name, const Stats& s, bool last = false) {
-  std::printf("\"%s\": {\"median_us\": %.4f, \"min_us\": %.4f, \"cpu_median_us\": %.4f}%s", name, s.median_us,
-              s.min_us, s.cpu_median_us, last ? "" : ", ");
+  std::printf("\"%s\": {\"median_us\": %.4f, \"min_us\": %.4f, \"cpu_median_us\": %.4f, \"mean_us\": %.4f}%s", name,
+              s.median_us, s.min_us, s.cpu_median_us, s.mean_us, last ? "" : ", ");
 }
 
 }  // namespace

@@ -200,6 +200,9 @@ for key, label in (("window_forward", "C++ window forward, per call"), ("retarge
     if c:
         per_call[key] = (c["median_us"], c["min_us"], c["cpu_median_us"])
         rows.append((label,) + per_call[key] + (f"engine_calls, {calls.get('isa')} kernels",))
+        if key == "retargeter_frame" and "mean_us" in c:
+            rows.append(("C++ Retargeter frame, per call, mean over the session", c["mean_us"], None, None,
+                         "every frame, those recomputing the gates after a target switch included"))
 ort = json.load(open(ort_path))
 ox = None
 if "median_us" in ort:
