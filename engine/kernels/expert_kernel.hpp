@@ -90,8 +90,12 @@ DEIXIS_SIMD_INLINE void expert_output(const PackedExperts<In, OutP>& w, const Ve
     DEIXIS_UNROLL for (int k = 0; k < kKernelHidden; ++k) {
       DEIXIS_UNROLL for (int o = 0; o < kOut; ++o) {
         const V col = V::load(w.w1[e][k] + o * kKernelHidden);
-        DEIXIS_UNROLL for (int f = 0; f < F; ++f)
-          acc[f][e & 1][o] = fma(col, V::set1(gh[f][e][k]), acc[f][e & 1][o]);
+        // With several frames the column sits in a register and each fma
+        // broadcasts its g_e h_k itself; with one the fma reads the column.
+        DEIXIS_UNROLL for (int f = 0; f < F; ++f) {
+          if constexpr (F > 1) acc[f][e & 1][o] = fma_broadcast(col, &gh[f][e][k], acc[f][e & 1][o]);
+          else acc[f][e & 1][o] = fma(col, V::set1(gh[f][e][k]), acc[f][e & 1][o]);
+        }
       }
     }
   }

@@ -69,10 +69,17 @@ DEIXIS_SIMD_INLINE void gru_gates(const PackedGruLayer<In, H, P>& w, const float
     DEIXIS_UNROLL for (int part = 0; part < kSplit; ++part) {
       const V wr = V::load(w.w_hh[k + part][0]), wz = V::load(w.w_hh[k + part][1]), wn = V::load(w.w_hh[k + part][2]);
       DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
-        const V hk = V::set1(st.h_floats[s][k + part]);
-        g.r[part][s] = fma(wr, hk, g.r[part][s]);
-        g.z[part][s] = fma(wz, hk, g.z[part][s]);
-        g.nh[part][s] = fma(wn, hk, g.nh[part][s]);
+        if constexpr (S > 1) {  // columns in registers, shared; each fma broadcasts h_k itself
+          const float* hk = &st.h_floats[s][k + part];
+          g.r[part][s] = fma_broadcast(wr, hk, g.r[part][s]);
+          g.z[part][s] = fma_broadcast(wz, hk, g.z[part][s]);
+          g.nh[part][s] = fma_broadcast(wn, hk, g.nh[part][s]);
+        } else {
+          const V hk = V::set1(st.h_floats[s][k + part]);
+          g.r[part][s] = fma(wr, hk, g.r[part][s]);
+          g.z[part][s] = fma(wz, hk, g.z[part][s]);
+          g.nh[part][s] = fma(wn, hk, g.nh[part][s]);
+        }
       }
     }
   }

@@ -138,6 +138,7 @@ struct Reg<8> {
   friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {_mm256_mul_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {_mm256_div_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {_mm256_fmadd_ps(a.v, b.v, c.v)}; }
+
   friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {_mm256_max_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {_mm256_min_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
@@ -160,6 +161,14 @@ struct Reg<16> {
   friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {_mm512_mul_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {_mm512_div_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {_mm512_fmadd_ps(a.v, b.v, c.v)}; }
+#if defined(__GNUC__)
+  /// a * (*b) + c with *b broadcast by the fma itself ({1to16}: one fused
+  /// uop instead of a broadcast and an fma; GCC does not fold set1 into it).
+  friend DEIXIS_SIMD_INLINE Reg fma_broadcast(Reg a, const float* b, Reg c) {
+    __asm__("vfmadd231ps %[b]%{1to16%}, %[a], %[c]" : [c] "+v"(c.v) : [a] "v"(a.v), [b] "m"(*b));
+    return c;
+  }
+#endif
   friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {_mm512_max_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {_mm512_min_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
@@ -234,6 +243,20 @@ template <int N>
 DEIXIS_SIMD_INLINE Vec<N> fma(Vec<N> a, Vec<N> b, Vec<N> c) {
   Vec<N> o;
   DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = fma(a.r[k], b.r[k], c.r[k]);
+  return o;
+}
+/// a * (*b) + c, *b broadcast.
+template <int N>
+DEIXIS_SIMD_INLINE Vec<N> fma_broadcast(Vec<N> a, const float* b, Vec<N> c) {
+  Vec<N> o;
+#if DEIXIS_SIMD_MAX_LANES == 16 && defined(__GNUC__)
+  if constexpr (Vec<N>::L == 16) {
+    DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = fma_broadcast(a.r[k], b, c.r[k]);
+    return o;
+  }
+#endif
+  const Reg<Vec<N>::L> bb = Reg<Vec<N>::L>::set1(*b);
+  DEIXIS_UNROLL for (int k = 0; k < Vec<N>::R; ++k) o.r[k] = fma(a.r[k], bb, c.r[k]);
   return o;
 }
 template <int N>
