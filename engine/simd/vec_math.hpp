@@ -7,13 +7,13 @@
 // exp(r) = 1 + r + r^2 P(r), P the degree-5 polynomial fit of
 // (exp(r) - 1 - r) / r^2 (Cephes' expf coefficients); exp(x) = 2^n exp(r),
 // 2^n built in the exponent bits. Relative error <= 2 ulp on the clamped
-// range (tests/engine/vec_math_test.cpp measures it against double).
+// range (tests/engine/kernels_test.cpp measures it against double).
 //
 // tanh(x) = x P(x^2) / Q(x^2) for |x| <= 9, the sign of x beyond (where
 // tanh rounds to +-1 in float): P of degree 5, Q of degree 3 in x^2, a
 // rational fit of our own (weighted least squares iterated towards the
-// minimax, 6e-8 in exact arithmetic), evaluated by Estrin's scheme; absolute
-// error <= 4e-7 in float. No exp: the GRU step has a logistic and a tanh on
+// minimax, 6e-8 in exact arithmetic; fit_tanh.py beside this file), evaluated
+// by Estrin's scheme; absolute error <= 4e-7 in float. No exp: the GRU step has a logistic and a tanh on
 // its critical path, and this is about 40 % shorter than 1 - 2 / (1 + e^2x).
 // logistic(x) = 1/2 + tanh(x/2) / 2: absolute error <= 2e-7.
 // Both errors are absolute, not relative, near 0; the network only adds and
