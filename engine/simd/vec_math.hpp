@@ -13,8 +13,9 @@
 // tanh rounds to +-1 in float): P of degree 5, Q of degree 3 in x^2, a
 // rational fit of our own (weighted least squares iterated towards the
 // minimax, 6e-8 in exact arithmetic; fit_tanh.py beside this file), evaluated
-// by Estrin's scheme; absolute error <= 4e-7 in float. No exp: the GRU step has a logistic and a tanh on
-// its critical path, and this is about 40 % shorter than 1 - 2 / (1 + e^2x).
+// by Estrin's scheme; absolute error <= 4e-7 in float. No exp: the GRU step
+// has a logistic and a tanh on its critical path, and this is about 40 %
+// shorter than 1 - 2 / (1 + e^2x).
 // logistic(x) = 1/2 + tanh(x/2) / 2: absolute error <= 2e-7.
 // Both errors are absolute, not relative, near 0; the network only adds and
 // multiplies these values of order 1.
