@@ -138,7 +138,6 @@ struct Reg<8> {
   friend DEIXIS_SIMD_INLINE Reg operator*(Reg a, Reg b) { return {_mm256_mul_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg operator/(Reg a, Reg b) { return {_mm256_div_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg fma(Reg a, Reg b, Reg c) { return {_mm256_fmadd_ps(a.v, b.v, c.v)}; }
-
   friend DEIXIS_SIMD_INLINE Reg max(Reg a, Reg b) { return {_mm256_max_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE Reg min(Reg a, Reg b) { return {_mm256_min_ps(a.v, b.v)}; }
   friend DEIXIS_SIMD_INLINE void round_pow2(Reg y, Reg& n, Reg& pow2n) {
