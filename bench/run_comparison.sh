@@ -110,6 +110,12 @@ loads="C++ $(load)"
 run_cpp "$build" "$tmp/cpp.json"
 loads="$loads; C++ per call $(load)"
 "${pin[@]}" "$build/bench/engine_calls" >"$tmp/calls.json"
+# Scaling to both cores: one batch of 64 per thread, not pinned (the pinned
+# run above puts both threads on one core), beside one batch in the same run.
+loads="$loads; both cores $(load)"
+"$build/bench/bench_engine" --benchmark_filter='^BM_RetargeterBatch/64(/real_time/threads:2)?$' \
+  --benchmark_repetitions="$reps" --benchmark_min_time=0.1 --benchmark_display_aggregates_only=true \
+  --benchmark_out="$tmp/scaling.json" --benchmark_out_format=json >&2
 echo '{}' >"$tmp/pipeline.json"
 if [[ -x $build/bench/bench_pipeline ]]; then  # the Avatar frame (network + IK) beside the engine's
   loads="$loads; pipeline $(load)"
@@ -138,9 +144,9 @@ fi
 
 loads="$loads; end $(load)"
 "$py" - "$tmp/cpp.json" "$tmp/torch.json" "$tmp/cpp-native.json" "$weights" "${pin[*]:-none}" "$tmp/ort.json" \
-  "$loads" "$tmp/calls.json" "$tmp/pipeline.json" <<'EOF'
+  "$loads" "$tmp/calls.json" "$tmp/pipeline.json" "$tmp/scaling.json" <<'EOF'
 import json, statistics, sys
-cpp_path, torch_path, native_path, weights, pin, ort_path, loads, calls_path, pipeline_path = sys.argv[1:10]
+cpp_path, torch_path, native_path, weights, pin, ort_path, loads, calls_path, pipeline_path, scaling_path = sys.argv[1:11]
 
 def per_rep(path):
     """run_name -> (real-time means, cpu-time means) of each repetition, microseconds."""
@@ -169,9 +175,12 @@ def cpp_row(label, name, src):
     rows.append((label,) + r + (f"max {max(real):.2f}; {len(real)} reps",))
     return r
 
-def items_row(label, name, src):
+def items_row(label, name, path):
     """Throughput (items per second of CPU time and of real time) of a batch benchmark."""
-    data = json.load(open(cpp_path)) if src is cpp else {}
+    try:
+        data = json.load(open(path))
+    except (OSError, ValueError):
+        data = {}
     its = [b for b in data.get("benchmarks", []) if b.get("run_type") == "iteration" and b["run_name"] == name]
     if not its:
         return None
@@ -188,9 +197,13 @@ cpp_row("C++ features, one row (BM_Features)", "BM_Features", cpp)
 cpp_row("C++ Avatar pipeline frame: network + CCD IK (BM_AvatarFrame30, shipped model)", "BM_AvatarFrame30", pipeline)
 for isa in ("sse2", "avx2", "avx512"):
     cpp_row(f"  C++ window forward, {isa} build (BM_WindowForwardIsa)", f"BM_WindowForwardIsa/{isa}", cpp)
-for name in ("BM_RetargeterBatch/1", "BM_RetargeterBatch/8", "BM_RetargeterBatch/64",
-             "BM_RetargeterBatch/64/real_time/threads:2"):
-    items_row(f"C++ {name} (both cores)" if "threads" in name else f"C++ {name}", name, cpp)
+for name in ("BM_RetargeterBatch/1", "BM_RetargeterBatch/8", "BM_RetargeterBatch/64"):
+    items_row(f"C++ {name}", name, cpp_path)
+one = items_row("C++ BM_RetargeterBatch/64, unpinned, one thread", "BM_RetargeterBatch/64", scaling_path)
+two = items_row("C++ BM_RetargeterBatch/64/real_time/threads:2, unpinned: both cores, in total",
+                "BM_RetargeterBatch/64/real_time/threads:2", scaling_path)
+if one and two:
+    rows.append(("  scaling to both cores", two / one, None, None, "x the one-thread figure of the same run"))
 calls = json.load(open(calls_path))
 per_call = {}
 for key, label in (("window_forward", "C++ window forward, per call"), ("retargeter_frame", "C++ Retargeter frame, per call"),
