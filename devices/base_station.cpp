@@ -158,8 +158,10 @@ Status parse_station(const std::string& name, const Value& obj, BaseStation& s) 
   // "index" says otherwise; both are checked before any conversion to int
   // (a number beyond int is undefined behaviour, found by fuzz_base_stations).
   const std::string digits = name.substr(10);
-  if (digits.size() > 3 || std::stoi(digits) > 255) return Status::error(where + ": station number beyond 255");
-  s.index = std::stoi(digits);
+  int number = 0;
+  for (char c : digits.substr(0, 4)) number = number * 10 + (c - '0');
+  if (number > 255) return Status::error(where + ": station number beyond 255");
+  s.index = number;
   double x = 0;
   if (const Value* v = member(obj, "index"); v && to_number(*v, x)) {
     if (x < 0 || x > 255) return Status::error(where + ".index is not a number 0..255");

@@ -308,6 +308,9 @@ def main(argv=None):
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
                    help='if > 0, copy the checkpoint to OUT/snapshots/ every this many training minutes')
     args = p.parse_args(argv)
+    if args.clip_frames <= WINDOW:
+        p.error(f'--clip-frames {args.clip_frames}: a clip needs more than the window\'s {WINDOW} frames '
+                '(its output frames are the rest)')
     torch.set_num_threads(args.threads)
     os.makedirs(args.out, exist_ok=True)
     ckpt_path = os.path.join(args.out, 'checkpoint.pt')
@@ -348,14 +351,14 @@ def main(argv=None):
         data = epoch_data(args, easy_takes, hard_takes, easy_clips, tr.epoch)
         feed = feed_probability(args, tr.epoch)
         # The feed-back draws of epoch e depend only on (seed, e), as the data do.
-        gen = torch.Generator().manual_seed(args.seed * 1000003 + tr.epoch)
+        feed_rng = torch.Generator().manual_seed(args.seed * 1000003 + tr.epoch)
         tr.model.train()
         sums = np.zeros(3)
         n = 0
         for b in range(0, len(data[0]) - args.batch + 1, args.batch):
             batch = [d[b:b + args.batch] for d in data]
             if closed_loop:
-                sums += tr.step(*batch, feed_prob=feed, generator=gen)
+                sums += tr.step(*batch, feed_prob=feed, generator=feed_rng)
             else:
                 sums += tr.step(*batch)
             n += 1

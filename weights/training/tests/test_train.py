@@ -1,5 +1,7 @@
 import argparse
+import contextlib
 import glob
+import io
 import os
 import tempfile
 import unittest
@@ -292,6 +294,14 @@ class Options(unittest.TestCase):
             st = torch.load(os.path.join(out2, 'checkpoint.pt'))
             self.assertEqual([h['feed_prob'] for h in st['history']], [0.5, 1.0])
             self.assertTrue(all(np.isfinite(h['rec']) for h in st['history']))
+
+    def test_clip_frames_must_leave_output_frames(self):
+        # Refused by name before any take is read (no takes folder needed).
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), self.assertRaises(SystemExit) as e:
+            train.main(['--takes', '/nonexistent', '--out', '/nonexistent/out', '--clip-frames', '20'])
+        self.assertEqual(e.exception.code, 2)
+        self.assertIn('--clip-frames 20: a clip needs more than the window', err.getvalue())
 
 
 if __name__ == '__main__':
