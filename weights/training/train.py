@@ -83,16 +83,41 @@ def rollout_outputs(model, user, avatar, targets, pos_scale, feed_prob, generato
     return torch.stack(outs, dim=1)
 
 
-def feed_probability(args, epoch):
-    """Closed-loop feed-back probability: 0 before --closed-loop-start, then a linear
-    ramp over --closed-loop-ramp epochs up to --closed-loop-prob."""
+def feed_probability(args, epoch, switch_epoch=None):
+    """Closed-loop feed-back probability: 0 before --closed-loop-start (or, with a
+    two-phase schedule, before the switch epoch, which then replaces it), then a
+    linear ramp over --closed-loop-ramp epochs up to --closed-loop-prob."""
     p_max = getattr(args, 'closed_loop_prob', 0.0)
     if p_max <= 0.0:
         return 0.0
     start, ramp = getattr(args, 'closed_loop_start', 0), getattr(args, 'closed_loop_ramp', 0)
+    if two_phase(args):
+        if switch_epoch is None or epoch < switch_epoch:
+            return 0.0
+        start = switch_epoch
     if epoch < start:
         return 0.0
     return p_max if ramp <= 0 else p_max * min(1.0, (epoch - start + 1) / ramp)
+
+
+def two_phase(args):
+    """--long-clips-from / --long-clips-after-min: teacher-forced 30-frame clips first
+    (cheap epochs), then --clip-frames clips with the closed loop."""
+    return (getattr(args, 'long_clips_from', -1) >= 0
+            or getattr(args, 'long_clips_after_min', -1.0) >= 0)
+
+
+def switch_epoch_now(args, epoch, elapsed_s, known):
+    """The two-phase schedule's switch epoch once it is known, else None: a fixed
+    --long-clips-from, or the first epoch that starts with --long-clips-after-min
+    minutes used (decided at run time, kept in the checkpoint)."""
+    if known is not None:
+        return known
+    if getattr(args, 'long_clips_from', -1) >= 0:
+        return args.long_clips_from
+    if getattr(args, 'long_clips_after_min', -1.0) >= 0 and elapsed_s >= 60.0 * args.long_clips_after_min:
+        return epoch
+    return None
 
 
 def reconstruction_loss(y_hat, y):
@@ -173,6 +198,7 @@ class Trainer:
         self.ema = copy.deepcopy(self.model) if args.ema > 0 else None
         self.epoch = 0
         self.elapsed = 0.0
+        self.switch_epoch = None   # two-phase schedule: first epoch of long closed-loop clips
         self.history = []
 
     @torch.no_grad()
@@ -189,6 +215,7 @@ class Trainer:
                 'd_long': self.d_long.state_dict(), 'opt_g': self.opt_g.state_dict(),
                 'opt_d': self.opt_d.state_dict(), 'epoch': self.epoch,
                 'elapsed': self.elapsed, 'history': self.history, 'args': vars(self.args),
+                'switch_epoch': self.switch_epoch,
                 'ema': self.ema.state_dict() if self.ema is not None else None}
 
     def load(self, st):
@@ -198,6 +225,7 @@ class Trainer:
         self.opt_g.load_state_dict(st['opt_g'])
         self.opt_d.load_state_dict(st['opt_d'])
         self.epoch, self.elapsed, self.history = st['epoch'], st['elapsed'], st['history']
+        self.switch_epoch = st.get('switch_epoch')
         if self.ema is not None and st.get('ema') is not None:
             self.ema.load_state_dict(st['ema'])
 
@@ -239,16 +267,17 @@ class Trainer:
         return rec.item(), gen.item(), dis.item()
 
 
-def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch):
-    """The epoch's clips, shuffled: (user, avatar, outputs) and, when easy_clips has
-    them, the avatar's targets and output scales (pairing.build_clips with_targets)."""
+def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch, length=None):
+    """The epoch's clips (length frames, --clip-frames by default), shuffled: (user,
+    avatar, outputs) and, when easy_clips has them, the avatar's targets and output
+    scales (pairing.build_clips with_targets)."""
     rng = np.random.default_rng([args.seed, epoch])
     with_targets = len(easy_clips) == 5
     if epoch < args.epochs_easy:
         parts = easy_clips
     else:
         hard = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng,
-                           args.input, with_targets, getattr(args, 'clip_frames', CLIP_LENGTH))
+                           args.input, with_targets, length or getattr(args, 'clip_frames', CLIP_LENGTH))
         # Single-target clips stay in the mix so the easy task is not forgotten.
         keep = rng.permutation(len(easy_clips[0]))[:len(hard[0]) // 2]
         parts = [np.concatenate([h, e[keep]]) for h, e in zip(hard, easy_clips)]
@@ -303,11 +332,22 @@ def main(argv=None):
     p.add_argument('--clip-frames', type=int, default=CLIP_LENGTH,
                    help='frames per training clip (30: the paper\'s, 10 output frames); longer clips '
                         'give --closed-loop-prob rollouts of clip-frames - 20 frames')
+    p.add_argument('--long-clips-from', type=int, default=-1,
+                   help='two-phase schedule: epochs before this one train teacher-forced on 30-frame clips, '
+                        'from it on --clip-frames clips with the closed loop ramping from it (replaces '
+                        '--closed-loop-start); -1: off')
+    p.add_argument('--long-clips-after-min', type=float, default=-1.0,
+                   help='the same, switching at the first epoch that starts with this many training minutes '
+                        'used (the epoch is recorded as switch_epoch; --long-clips-from it repeats the run)')
     p.add_argument('--init', help='start from this state dict (official tensor names, e.g. a shipped '
                                   'model.pt); the discriminators and optimisers start fresh')
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
                    help='if > 0, copy the checkpoint to OUT/snapshots/ every this many training minutes')
     args = p.parse_args(argv)
+    if args.long_clips_from >= 0 and args.long_clips_after_min >= 0:
+        p.error('--long-clips-from and --long-clips-after-min: give one of them')
+    if two_phase(args) and args.closed_loop_prob <= 0:
+        p.error('--long-clips-from / --long-clips-after-min need --closed-loop-prob > 0')
     if args.clip_frames <= WINDOW:
         p.error(f'--clip-frames {args.clip_frames}: a clip needs more than the window\'s {WINDOW} frames '
                 '(its output frames are the rest)')
@@ -325,6 +365,12 @@ def main(argv=None):
         raise SystemExit('--closed-loop-prob needs --model moe --input angle (the avatar row from the output)')
     easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input,
                              with_targets=closed_loop, length=args.clip_frames)
+    # Two-phase schedule: the single-target clips at both lengths (the same pairs).
+    easy_short = None
+    if two_phase(args):
+        rng0 = np.random.default_rng([args.seed, 424242])
+        easy_short = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input,
+                                 with_targets=True, length=CLIP_LENGTH)
     print(f'{len(takes)} takes, {len(easy_clips[0])} single-target clips '
           f'({time.time() - t_load:.1f} s)', flush=True)
 
@@ -348,8 +394,12 @@ def main(argv=None):
             break
         t0 = time.time()
         lr = tr.set_lr()
-        data = epoch_data(args, easy_takes, hard_takes, easy_clips, tr.epoch)
-        feed = feed_probability(args, tr.epoch)
+        tr.switch_epoch = switch_epoch_now(args, tr.epoch, tr.elapsed, tr.switch_epoch)
+        if easy_short is not None and (tr.switch_epoch is None or tr.epoch < tr.switch_epoch):
+            data = epoch_data(args, easy_takes, hard_takes, easy_short, tr.epoch, CLIP_LENGTH)
+        else:
+            data = epoch_data(args, easy_takes, hard_takes, easy_clips, tr.epoch)
+        feed = feed_probability(args, tr.epoch, tr.switch_epoch)
         # The feed-back draws of epoch e depend only on (seed, e), as the data do.
         feed_rng = torch.Generator().manual_seed(args.seed * 1000003 + tr.epoch)
         tr.model.train()
@@ -367,6 +417,7 @@ def main(argv=None):
         rec, gen, dis = sums / max(n, 1)
         phase = 'easy' if tr.epoch < args.epochs_easy else 'hard'
         tr.history.append({'epoch': tr.epoch, 'phase': phase, 'lr': lr, 'batches': n, 'feed_prob': feed,
+                           'clip_frames': int(data[0].shape[1]),
                            'rec': rec, 'gen': gen, 'dis': dis, 'elapsed_s': tr.elapsed})
         tr.epoch += 1
         per_epoch = tr.elapsed / max(len(tr.history), 1)
@@ -386,7 +437,7 @@ def main(argv=None):
     last = tr.history[-1] if tr.history else {}
     summary = {'model': args.model, 'parameters': count_parameters(tr.model),
                'args': vars(args), 'epochs_done': tr.epoch, 'stopped_by_budget': stopped_by_budget,
-               'train_seconds': round(tr.elapsed, 1),
+               'train_seconds': round(tr.elapsed, 1), 'switch_epoch': tr.switch_epoch,
                'final_losses': {k: last.get(k) for k in ('rec', 'gen', 'dis')},
                'torch': torch.__version__, 'takes': len(takes)}
     tmp = os.path.join(args.out, 'training.json.tmp')

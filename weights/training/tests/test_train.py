@@ -295,6 +295,38 @@ class Options(unittest.TestCase):
             self.assertEqual([h['feed_prob'] for h in st['history']], [0.5, 1.0])
             self.assertTrue(all(np.isfinite(h['rec']) for h in st['history']))
 
+    def test_two_phase_schedule(self):
+        # Teacher-forced 30-frame clips before the switch (the plain run's first epoch
+        # exactly), then --clip-frames clips with the closed loop ramping from the switch.
+        torch.set_num_threads(1)
+        with tempfile.TemporaryDirectory() as d:
+            takes_dir = os.path.join(d, 'takes')
+            os.makedirs(takes_dir)
+            grid, two = g.single_targets(True), g.two_target_grid(True)
+            for k, (h, cat, tg) in enumerate([(1.45, 'touch_one', [grid[0]]), (1.95, 'touch_one', [grid[5]]),
+                                              (1.45, 'touch_two', [two[0], two[4]]),
+                                              (1.95, 'touch_two', [two[2], two[9]])]):
+                write_take(g.generate_take(Body(h), g.TRAINING_STYLE, cat, tg, np.random.default_rng(k)),
+                           os.path.join(takes_dir, f'{k}.csv'))
+            common = ['--takes', takes_dir, '--epochs-easy', '0', '--easy-pairs', '2', '--hard-pairs', '2',
+                      '--batch', '2', '--tip-weight', '5', '--jerk-weight', '1', '--lr', '1e-2']
+            hist = lambda out: torch.load(os.path.join(out, 'checkpoint.pt'))
+            train.main(common + ['--out', os.path.join(d, 'plain'), '--epochs-hard', '1'])
+            train.main(common + ['--out', os.path.join(d, 'two'), '--epochs-hard', '3', '--closed-loop-prob', '1',
+                                 '--closed-loop-ramp', '2', '--clip-frames', '40', '--long-clips-from', '1'])
+            plain, two_ph = hist(os.path.join(d, 'plain')), hist(os.path.join(d, 'two'))
+            self.assertEqual(two_ph['switch_epoch'], 1)
+            self.assertEqual([(h['clip_frames'], h['feed_prob']) for h in two_ph['history']],
+                             [(30, 0.0), (40, 0.5), (40, 1.0)])
+            self.assertEqual(two_ph['history'][0]['rec'], plain['history'][0]['rec'])
+            self.assertTrue(all(np.isfinite(h['rec']) for h in two_ph['history']))
+            # By time: switched at the first epoch starting past the minutes (0: at once).
+            train.main(common + ['--out', os.path.join(d, 'now'), '--epochs-hard', '1', '--closed-loop-prob', '1',
+                                 '--clip-frames', '40', '--long-clips-after-min', '0'])
+            now = hist(os.path.join(d, 'now'))
+            self.assertEqual((now['switch_epoch'], now['history'][0]['clip_frames'], now['history'][0]['feed_prob']),
+                             (0, 40, 1.0))
+
     def test_clip_frames_must_leave_output_frames(self):
         # Refused by name before any take is read (no takes folder needed).
         err = io.StringIO()
