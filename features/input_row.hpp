@@ -26,9 +26,9 @@ struct PoseSample_root {
 inline InputRow make_input_row(const PoseSample_root& pose, const Eigen::Vector3f& target_root,
                                float scale) noexcept {
   InputRow row;
-  row.head<kAngleFeatureCount>() =
-      angle_features(pose.head, pose.head_forward, pose.fingertip, target_root).transpose();
-  row.segment<3>(kTargetFeatureOffset) = target_feature(target_root).transpose();
+  const InputFeatures f = input_features(pose.head, pose.head_forward, pose.fingertip, target_root);
+  row.head<kAngleFeatureCount>() = f.angles.transpose();
+  row.segment<3>(kTargetFeatureOffset) = f.target.transpose();
   row(kScaleOffset) = scale;
   return row;
 }

@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
+#include "features/acos_lanes.hpp"
 #include "features/angle_features.hpp"
 #include "features/convention.hpp"
 #include "features/input_row.hpp"
@@ -71,6 +73,77 @@ TEST_CASE("angle features use directions from the head, and are invariant to the
     // acos is ill-conditioned near 0 and pi, hence the float tolerance.
     CHECK((a - b).cwiseAbs().maxCoeff() < 1e-3f);
   }
+}
+
+TEST_CASE("acos_lanes is within 3.5e-7 rad of acos over [-1, 1], steep ends included", "[features]") {
+  // Reference: acos in double of the same float input.
+  std::vector<float> xs;
+  for (int k = -200000; k <= 200000; ++k) xs.push_back(static_cast<float>(k) / 200000.0f);
+  for (float d = 1e-7f; d < 0.1f; d *= 1.01f) {
+    for (float e : {1.0f - d, -1.0f + d, 0.5f + d, 0.5f - d, -0.5f + d, -0.5f - d}) xs.push_back(e);
+  }
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 16 <= xs.size(); k += 16) {
+    float x[16], a[16];
+    for (int j = 0; j < 16; ++j) x[j] = xs[k + static_cast<std::size_t>(j)];
+    acos_lanes<16>(x, a);
+    for (int j = 0; j < 16; ++j) worst = std::max(worst, std::abs(a[j] - std::acos(static_cast<double>(x[j]))));
+  }
+  CHECK(worst < 3.5e-7);
+  const float ends[4] = {-1.0f, 1.0f, 0.0f, 0.5f};
+  float a[4];
+  acos_lanes<4>(ends, a);
+  CHECK(a[0] == Approx(kPi).margin(4e-7));
+  CHECK(a[1] == 0.0f);
+  CHECK(a[2] == Approx(kPi / 2).margin(2e-7));
+  CHECK(a[3] == Approx(kPi / 3).margin(2e-7));
+}
+
+TEST_CASE("normalize2_lanes divides by the length and maps a zero vector to zero", "[features]") {
+  float u[8] = {3, 0, -1e-20f, 0, 1, 5, -2, 1e20f}, w[8] = {4, 0, 0, -2, 1, -12, 0, 1e20f};
+  const float u0[8] = {3, 0, -1e-20f, 0, 1, 5, -2, 1e20f}, w0[8] = {4, 0, 0, -2, 1, -12, 0, 1e20f};
+  normalize2_lanes<8>(u, w);
+  for (int k = 0; k < 8; ++k) {
+    const float n = std::sqrt(u0[k] * u0[k] + w0[k] * w0[k]);  // the scalar expression, rounded alike
+    CHECK(u[k] == (n > 0.0f ? u0[k] / n : 0.0f));
+    CHECK(w[k] == (n > 0.0f ? w0[k] / n : 0.0f));
+  }
+}
+
+TEST_CASE("input_features equals the definitions of the angle and target features", "[features]") {
+  // The paper's features written out from the definitions (std::acos),
+  // against the lane form, on random poses and on degenerate ones (a zero
+  // projection: the fingertip straight above the head, the target above the
+  // root, the head looking straight up).
+  const Eigen::Vector3f x = Eigen::Vector3f::UnitX(), y = Eigen::Vector3f::UnitY();
+  const auto definition = [&](const Eigen::Vector3f& head, const Eigen::Vector3f& f, const Eigen::Vector3f& tip,
+                              const Eigen::Vector3f& target) {
+    const Eigen::Vector3f t = target - head, i = tip - head;
+    const Eigen::Vector3f th = project_horizontal(t), ts = project_sagittal(t), ih = project_horizontal(i),
+                          is = project_sagittal(i), fh = project_horizontal(f), fs = project_sagittal(f);
+    Eigen::Matrix<float, 15, 1> a;
+    a << signed_angle(th, fh, y), signed_angle(ts, fs, x), signed_angle(th, ih, y), signed_angle(ts, is, x),
+        signed_angle(fh, ih, y), signed_angle(fs, is, x), unsigned_angle(th, x), unsigned_angle(ts, -y),
+        unsigned_angle(ih, x), unsigned_angle(is, -y), unsigned_angle(fh, x), unsigned_angle(fs, -y),
+        target_feature(target);
+    return a;
+  };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1, 1);
+  float worst = 0.0f;
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::Vector3f head(u(rng), u(rng) + 1.5f, u(rng)), f(u(rng), u(rng), u(rng));
+    Eigen::Vector3f tip = head + Eigen::Vector3f(u(rng), u(rng), u(rng)), target(2 * u(rng), u(rng), 2 * u(rng));
+    if (k % 7 == 1) tip = head + Eigen::Vector3f(0, 0.3f, 0);
+    if (k % 7 == 2) target = Eigen::Vector3f(0, 1.2f, 0);
+    if (k % 7 == 3) f = Eigen::Vector3f(0, 1, 0);
+    if (k % 7 == 4) tip = head + 0.4f * (target - head).normalized();  // I along T: angle 0
+    const InputFeatures lanes = input_features(head, f, tip, target);
+    Eigen::Matrix<float, 15, 1> got;
+    got << lanes.angles, lanes.target;
+    worst = std::max(worst, (got - definition(head, f, tip, target)).cwiseAbs().maxCoeff());
+  }
+  CHECK(worst < 4e-7f);
 }
 
 TEST_CASE("target feature is relative to the root, phi from +y, distance capped at 1 m", "[features]") {
