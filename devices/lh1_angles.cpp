@@ -1,97 +1,134 @@
 #include "lh1_angles.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "lighthouse_model.hpp"
 
 namespace deixis::devices {
 
+namespace {
+// Pulses at least this long start a flash (a sweep hit lasts under 1000 ticks;
+// a flash seen late by a sensor can be as short as ~2000).
+constexpr std::uint32_t kMinFlashTicks = 1500;
+constexpr double kNominalTicks = 2750.0, kUnitTicks = 500.0;
+constexpr double kMaxHoldTicks = 2.0 * kLh1CycleTicks;
+bool before(std::uint32_t a, std::uint32_t b) { return static_cast<std::int32_t>(a - b) < 0; }
+}  // namespace
+
 std::size_t Lh1AngleDecoder::on_pulse(const LightPulse& p, Events& out) {
   std::size_t n = 0;
   // Insert in time order (times compared across the 32-bit wrap).
   if (pending_count_ == pending_.size()) {
-    const Lh1Event e = decode(pending_[0]);  // full: the oldest goes now
-    if (e.kind != Lh1Event::Kind::none) out[n++] = e;
+    decode(pending_[0], out, n);  // full: the oldest goes now
     for (std::size_t i = 1; i < pending_count_; ++i) pending_[i - 1] = pending_[i];
     --pending_count_;
   }
   std::size_t at = pending_count_;
-  while (at > 0 && static_cast<std::int32_t>(pending_[at - 1].start_ticks - p.start_ticks) > 0) {
+  while (at > 0 && before(p.start_ticks, pending_[at - 1].start_ticks)) {
     pending_[at] = pending_[at - 1];
     --at;
   }
   pending_[at] = p;
   ++pending_count_;
   const std::uint32_t newest = pending_[pending_count_ - 1].start_ticks;
+  // How late a pulse can come after a newer one: a wired headset's within
+  // microseconds, a Watchman report spans up to a cycle, newest first. Hold
+  // pulses that long (and a margin) before decoding them in time order.
+  const auto late = static_cast<std::int32_t>(newest - p.start_ticks);
+  if (late > 0 && static_cast<double>(late) > hold_ticks_ / 1.25 - 30000.0)
+    hold_ticks_ = std::min(kMaxHoldTicks, 1.25 * late + 30000.0);
   std::size_t done = 0;
-  while (done < pending_count_ && static_cast<std::int32_t>(newest - pending_[done].start_ticks) > 30000) {
-    const Lh1Event e = decode(pending_[done++]);
-    if (e.kind != Lh1Event::Kind::none) out[n++] = e;
-  }
+  while (done < pending_count_ && static_cast<double>(static_cast<std::int32_t>(newest - pending_[done].start_ticks)) > hold_ticks_)
+    decode(pending_[done++], out, n);
   for (std::size_t i = done; i < pending_count_; ++i) pending_[i - done] = pending_[i];
   pending_count_ -= done;
   return n;
 }
 
-Lh1Event Lh1AngleDecoder::decode(const LightPulse& p) {
-  Lh1Event e;
-  e.ticks = p.start_ticks;
-  if (p.length_ticks >= 2500 && p.length_ticks <= 7000) {
-    // Other sensors' view of the same flash start within a few microseconds.
-    if (have_flash_ && p.start_ticks - last_flash_ < 1500) return e;
-    const auto code = static_cast<int>(std::lround((static_cast<double>(p.length_ticks) - 2750.0) / 500.0));
-    if (code < 0 || code > 7) {
-      ++counts_.unclassified;
-      return e;
-    }
-    ++counts_.flashes;
-    const std::uint32_t since = p.start_ticks - last_flash_;
-    // The second flash of a pair follows the first by 20,000 ticks.
-    const bool second = have_flash_ && since > 15000 && since < 25000 && last_slot_ == 0;
-    e.kind = Lh1Event::Kind::flash;
-    e.slot = second ? 1 : 0;
-    e.axis = code & 1;
-    e.data = (code & 2) != 0;
-    e.skip = (code & 4) != 0;
-    e.cycle_start = !second;
-    have_flash_ = true;
-    last_flash_ = p.start_ticks;
-    last_slot_ = e.slot;
-    if (e.cycle_start) {
-      cycle_start_ = p.start_ticks;
-      have_cycle_ = true;
-      sweeping_slot_ = -1;
-    }
-    if (!e.skip) {
-      sweeping_slot_ = e.slot;
-      sweep_axis_ = e.axis;
-    }
-    Slot& s = slots_[static_cast<std::size_t>(e.slot)];
-    if (s.decoder.push_bit(e.data) == OotxDecoder::Event::packet) {
-      BaseStation b = s.ootx;
-      if (parse_ootx_lh1(s.decoder.payload(), b)) {
-        s.ootx = b;
-        ++counts_.ootx_packets;
-      }
-    }
-    return e;
-  }
-  if (p.length_ticks >= 2500) {
+void Lh1AngleDecoder::close_flash(Events& out, std::size_t& n) {
+  flash_open_ = false;
+  const double units = (static_cast<double>(flash_longest_) - kNominalTicks - offset_) / kUnitTicks;
+  const long code = std::lround(units);
+  if (!(units > -0.5 && units < 7.5)) {
     ++counts_.unclassified;
-    return e;
+    return;
+  }
+  // Follow the receiver's offset with clean flashes only (a late sensor's short view is not one).
+  const double miss = (units - static_cast<double>(code)) * kUnitTicks;
+  if (std::fabs(miss) < 150.0) offset_ = std::min(480.0, std::max(0.0, offset_ + 0.05 * miss));
+  ++counts_.flashes;
+  Lh1Event e;
+  e.ticks = flash_start_;
+  const std::uint32_t since = flash_start_ - last_flash_;
+  // The second flash of a pair follows the first by 20,000 ticks.
+  const bool second = have_flash_ && since > 15000 && since < 25000 && last_slot_ == 0;
+  e.kind = Lh1Event::Kind::flash;
+  e.slot = second ? 1 : 0;
+  e.axis = static_cast<int>(code & 1);
+  e.data = (code & 2) != 0;
+  e.skip = (code & 4) != 0;
+  e.cycle_start = !second;
+  have_flash_ = true;
+  last_flash_ = flash_start_;
+  last_slot_ = e.slot;
+  if (e.cycle_start) {
+    cycle_start_ = flash_start_;
+    have_cycle_ = true;
+    sweeping_slot_ = -1;
+  }
+  if (!e.skip) {
+    sweeping_slot_ = e.slot;
+    sweep_axis_ = e.axis;
+    sweep_start_ = flash_start_;
+  }
+  Slot& s = slots_[static_cast<std::size_t>(e.slot)];
+  if (s.decoder.push_bit(e.data) == OotxDecoder::Event::packet) {
+    BaseStation b = s.ootx;
+    if (parse_ootx_lh1(s.decoder.payload(), b)) {
+      s.ootx = b;
+      ++counts_.ootx_packets;
+    }
+  }
+  out[n++] = e;
+}
+
+void Lh1AngleDecoder::decode(const LightPulse& p, Events& out, std::size_t& n) {
+  if (flash_open_) {
+    // A pulse starting inside the flash is another sensor's view of it.
+    if (!before(p.start_ticks, flash_start_) && before(p.start_ticks, flash_end_)) {
+      flash_longest_ = std::max(flash_longest_, p.length_ticks);
+      if (before(flash_end_, p.start_ticks + p.length_ticks)) flash_end_ = p.start_ticks + p.length_ticks;
+      return;
+    }
+    close_flash(out, n);
+  }
+  if (p.length_ticks >= kMinFlashTicks) {
+    if (p.length_ticks > 8000) {
+      ++counts_.unclassified;
+      return;
+    }
+    flash_open_ = true;
+    flash_start_ = p.start_ticks;
+    flash_end_ = p.start_ticks + p.length_ticks;
+    flash_longest_ = p.length_ticks;
+    return;
   }
   ++counts_.sweeps;
-  const std::uint32_t t = p.start_ticks + p.length_ticks / 2 - cycle_start_;
-  if (!have_cycle_ || sweeping_slot_ < 0 || t >= kLh1CycleTicks) {
+  const std::uint32_t t = p.start_ticks + p.length_ticks / 2 - sweep_start_;
+  if (!have_cycle_ || sweeping_slot_ < 0 || static_cast<std::uint32_t>(p.start_ticks - cycle_start_) >= kLh1CycleTicks ||
+      t >= kLh1CycleTicks) {
     ++counts_.sweeps_without_cycle;
-    return e;
+    return;
   }
+  Lh1Event e;
+  e.ticks = p.start_ticks;
   e.kind = Lh1Event::Kind::sweep;
   e.slot = sweeping_slot_;
   e.axis = sweep_axis_;
   e.sensor = p.sensor;
   e.angle = t * (kPi / kLh1CycleTicks) - kPi / 2.0;
-  return e;
+  out[n++] = e;
 }
 
 }  // namespace deixis::devices

@@ -38,6 +38,12 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
       readings_(stations_.size()) {
   raw_to_model_ = config.model_sensor_of_raw_channel(sensor_count_);
   station_of_channel_.fill(-1);
+  for (std::size_t i = 0; i < stations_.size(); ++i) {
+    const int mode = stations_[i].channel;
+    if ((mode == 1 || (mode == 0 && lh1_station_of_slot_by_mode_[0] < 0)) && stations_[i].has_pose)
+      lh1_station_of_slot_by_mode_[0] = static_cast<int>(i);
+    if (mode == 2 && stations_[i].has_pose) lh1_station_of_slot_by_mode_[1] = static_cast<int>(i);
+  }
   for (std::size_t i = 0; i < stations_.size(); ++i)
     if (stations_[i].channel >= 0 && stations_[i].channel < kLh2Channels)
       station_of_channel_[static_cast<std::size_t>(stations_[i].channel)] = static_cast<int>(i);
@@ -54,7 +60,7 @@ int LightTracker::mapped_sensor(int raw) {
 
 void LightTracker::on_light(const LightPulse& p) {
   if (p.channel == 255) {
-    if (settings_.experimental_lh1) on_lh1_pulse(p);
+    on_lh1_pulse(p);
     return;
   }
   Lh2Angle a;
@@ -78,16 +84,23 @@ void LightTracker::on_lh1_pulse(const LightPulse& p) {
 void LightTracker::on_lh1_event(const Lh1Event& e) {
   if (e.kind == Lh1Event::Kind::flash) {
     const std::uint64_t now = clock_.unwrap(e.ticks);
-    auto& station = lh1_slot_station_[static_cast<std::size_t>(e.slot)];
+    const auto slot = static_cast<std::size_t>(e.slot);
+    auto& station = lh1_slot_station_[slot];
     const BaseStation& ootx = lh1_.ootx_station(e.slot);
-    if (station < 0 && ootx.has_calibration) {
+    if (!lh1_slot_by_ootx_[slot] && ootx.has_calibration) {
       // The station of the configuration with this id; its OOTX calibration replaces the file's.
       for (std::size_t i = 0; i < stations_.size(); ++i)
         if (stations_[i].id == ootx.id) {
+          if (station >= 0 && station != static_cast<int>(i)) clear_lh1_readings(station);
           station = static_cast<int>(i);
+          lh1_slot_by_ootx_[slot] = true;
           solver_lh1_.set_calibration(station, ootx.calibration);
         }
     }
+    // Until its OOTX has arrived (2.5 s or more), a slot is the configuration's
+    // station of the matching mode: the master (B, or A alone) flashes first,
+    // the slave (C) second (the captures' OOTX modes say the same).
+    if (station < 0) station = lh1_station_of_slot_by_mode_[slot];
     if (e.cycle_start) solve(now, true);
     return;
   }
@@ -106,6 +119,11 @@ void LightTracker::on_lh1_event(const Lh1Event& e) {
   r.angle = e.angle;
   r.ambiguous = false;
   r.other_angle = e.angle;
+}
+
+void LightTracker::clear_lh1_readings(int station) {
+  for (auto& sensor : readings_[static_cast<std::size_t>(station)])
+    for (Reading& r : sensor) r.have = false;
 }
 
 void LightTracker::on_sync(const LightSync& s) {

@@ -68,10 +68,6 @@ struct LightTrackerSettings {
   double confirm_s = 0.5;
   /// Without a confirmed pose, a seed is tried at most once per this long (device time).
   double seed_interval_s = 0.02;
-  /// Lighthouse 1 solving is experimental and off: on vive_cal's headset its
-  /// fits leave 1.4 mrad rms (Lighthouse 2: 0.1 to 0.5 mrad) and it is not
-  /// validated against any reference (devices/README.md, "Not done here").
-  bool experimental_lh1 = false;
   /// Fuse with the IMU (when the device sends one).
   bool fuse_imu = true;
   PoseFilterSettings filter;
@@ -81,7 +77,7 @@ struct LightTrackerCounts {
   std::uint64_t solves = 0, solve_failures = 0, seeds = 0;
   std::uint64_t unknown_channel = 0;  ///< sweeps from a channel no configured station uses
   std::uint64_t unmapped_sensor = 0;  ///< sweeps whose sensor is not in the channel map
-  std::uint64_t lh1_unidentified = 0; ///< Lighthouse 1 sweeps of a station whose OOTX id is not known yet
+  std::uint64_t lh1_unidentified = 0; ///< Lighthouse 1 sweeps of a slot no station is known for (no OOTX yet, no station of its mode)
   std::uint64_t fused = 0;
   std::uint64_t stations_left_out = 0;
   std::uint64_t jumps_rejected = 0;     ///< light poses dropped as impossible jumps  ///< solves that found a station inconsistent and left it out
@@ -109,7 +105,7 @@ class LightTracker final : public ViveEventSink {
   const LightTrackerCounts& counts() const { return counts_; }
   const Lh2AngleDecoder& angles() const { return angles_; }
   const Lh1AngleDecoder& lh1_angles() const { return lh1_; }
-  /// Lighthouse 1: the configuration station a cycle slot was identified as (by its OOTX id), -1 if not yet.
+  /// Lighthouse 1: the configuration station a cycle slot stands for (by its OOTX id once decoded, until then by mode), -1 if none.
   int lh1_station_of_slot(int slot) const { return lh1_slot_station_[static_cast<std::size_t>(slot & 1)]; }
   const std::vector<BaseStation>& stations() const { return stations_; }
   /// Head frame in the model frame, from the configuration.
@@ -122,6 +118,7 @@ class LightTracker final : public ViveEventSink {
   void solve(std::uint64_t now_ticks, bool lh1);
   void on_lh1_pulse(const LightPulse& p);
   void on_lh1_event(const Lh1Event& e);
+  void clear_lh1_readings(int station);
   int mapped_sensor(int raw);
 
   std::vector<BaseStation> stations_;
@@ -137,6 +134,8 @@ class LightTracker final : public ViveEventSink {
   Lh1AngleDecoder lh1_;
   Lh1AngleDecoder::Events lh1_events_{};
   std::array<int, 2> lh1_slot_station_{{-1, -1}};
+  std::array<bool, 2> lh1_slot_by_ootx_{{false, false}};
+  std::array<int, 2> lh1_station_of_slot_by_mode_{{-1, -1}};
   PoseFilter filter_;
   // readings_[station][sensor][plane]
   std::vector<std::array<std::array<Reading, 2>, kMaxSensors>> readings_;

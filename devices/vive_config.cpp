@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "../io/json_text.hpp"
@@ -170,6 +171,29 @@ std::optional<ViveConfig> parse_config_json(const std::string& text, std::string
       return fail(std::string("'") + key + "' frame is not made of finite 3-vectors");
     a.present = a.plus_x.norm() > 0.5 && a.plus_z.norm() > 0.5;
     if (a.present) *dst = a;
+  }
+  // First-generation devices (2016 headset and controller) give the same two
+  // frames as poses in the model frame, "trackref_from_head" / "_imu": qx qy
+  // qz qw px py pz. The headset's IMU is turned 180 deg about z there, which
+  // its at-rest accelerometer confirms against the light (devices/README.md).
+  for (auto [key, dst] : {std::pair<const char*, ViveConfig::Axes*>{"trackref_from_head", &c.head},
+                          {"trackref_from_imu", &c.imu_axes}}) {
+    auto it = j.find(key);
+    if (it == j.end() || dst->present) continue;
+    double v[7];
+    bool ok = it->is_array() && it->size() == 7;
+    for (std::size_t i = 0; ok && i < 7; ++i) {
+      ok = (*it)[i].is_number() && std::isfinite((*it)[i].get<double>());
+      if (ok) v[i] = (*it)[i].get<double>();
+    }
+    const Eigen::Quaterniond q(v[3], v[0], v[1], v[2]);
+    if (!ok || std::fabs(q.norm() - 1.0) > 1e-3)
+      return fail(std::string("'") + key + "' is not 7 finite numbers with a unit quaternion (qx qy qz qw px py pz)");
+    const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
+    dst->plus_x = r.col(0);
+    dst->plus_z = r.col(2);
+    dst->position = Eigen::Vector3d(v[4], v[5], v[6]);
+    dst->present = true;
   }
   if (error) error->clear();
   return c;

@@ -15,6 +15,12 @@ std::uint32_t nearest_ticks24(std::uint32_t ticks24, std::uint32_t reference) {
   return best;
 }
 
+std::uint32_t latest_ticks24(std::uint32_t ticks24, std::uint32_t reference, std::uint32_t slack) {
+  const std::uint32_t limit = reference + slack;
+  const std::uint32_t t = (limit & 0xff000000u) | (ticks24 & 0x00ffffffu);
+  return static_cast<std::int32_t>(t - limit) > 0 ? t - 0x01000000u : t;
+}
+
 ParseError decode_raw_mode1(ByteView p, std::uint32_t reference, LightBatch& out) {
   std::size_t i = 0;
   int channel = -1;
@@ -58,7 +64,11 @@ ParseError decode_watchman_lh1_light(ByteView d, std::uint32_t reference, LightB
   std::array<std::uint32_t, kMaxTimes> times{};
   const std::uint32_t end24 = static_cast<std::uint32_t>(d[n - 3]) | (static_cast<std::uint32_t>(d[n - 2]) << 8) |
                               (static_cast<std::uint32_t>(d[n - 1]) << 16);
-  times[0] = nearest_ticks24(end24, reference);
+  // The light arrives late over the radio (up to ~170 ms behind the message's
+  // time in vive_cal's controller, more than half the 24-bit range), never
+  // ahead of it: the newest edge is the latest time at or before the message
+  // time (whose low 16 bits are not sent, hence the slack).
+  times[0] = latest_ticks24(end24, reference, 0x40000u);
   std::size_t deltas = 0;
 
   // Deltas are read backwards from just before the time stamp; each ends

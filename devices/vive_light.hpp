@@ -57,6 +57,8 @@ struct LightBatch {
 
 /// Completes a 24-bit tick count with the upper byte that puts it nearest `reference`.
 std::uint32_t nearest_ticks24(std::uint32_t ticks24, std::uint32_t reference);
+/// The latest 32-bit time with these low 24 bits that is not after reference + slack.
+std::uint32_t latest_ticks24(std::uint32_t ticks24, std::uint32_t reference, std::uint32_t slack);
 
 /// Raw-mode-1 stream (0x28 payload, Watchman v2 light). Decodes what it can;
 /// returns the first error, if any.
