@@ -39,7 +39,7 @@ std::optional<ImuRanges> parse_range_modes(ByteView report, ParseError* error) {
 ImuRanges fallback_ranges(bool is_hmd) {
   ImuRanges r;
   r.accel_full_scale_g = is_hmd ? 4.0 : 8.0;
-  r.gyro_full_scale_dps = 2000.0;
+  r.gyro_full_scale_dps = is_hmd ? 500.0 : 2000.0;
   r.from_device = false;
   return r;
 }

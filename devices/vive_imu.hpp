@@ -35,7 +35,8 @@ std::optional<ImuRanges> parse_range_modes(ByteView report, ParseError* error = 
 
 /// Ranges used when a device does not answer report 0x01 (no answer in the
 /// capture). Chosen from what captured HMD and tracker data show at rest
-/// (HMD: +/-4 g; everything else: +/-8 g), documented in devices/README.md.
+/// (HMD: +/-4 g, +/-500 deg/s; everything else: +/-8 g, +/-2000 deg/s),
+/// documented in devices/README.md.
 ImuRanges fallback_ranges(bool is_hmd);
 
 /// Per-axis calibration from the device configuration: value = raw_si * scale - bias.
