@@ -3,6 +3,7 @@
 // floats, libsurvive's configuration format, LH2 angles from ticks, the
 // solver on synthetic stations (exact recovery, outliers, a moved station),
 // the fusion filter, and the tracker end to end on synthetic light.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -12,6 +13,7 @@
 #include <catch2/catch.hpp>
 
 #include "devices/base_station.hpp"
+#include "devices/lh1_angles.hpp"
 #include "devices/lh2_angles.hpp"
 #include "devices/light_solver.hpp"
 #include "devices/light_tracker.hpp"
@@ -20,6 +22,7 @@
 #include "devices/pose_filter.hpp"
 #include "devices/station_calibration.hpp"
 #include "devices/tracking_source.hpp"
+#include "lighthouse_synth.hpp"
 
 using namespace deixis::devices;
 
@@ -145,6 +148,145 @@ TEST_CASE("LH1 model: an ideal station measures atan2 of x (negated) and y over 
   const Eigen::Vector3d p(0.4, -0.3, -2.0);
   CHECK(lh1_angle<double>(ideal, 0, p) == Approx(-std::atan2(0.4, 2.0)).margin(1e-12));
   CHECK(lh1_angle<double>(ideal, 1, p) == Approx(std::atan2(-0.3, 2.0)).margin(1e-12));
+}
+
+TEST_CASE("LH1 model: phase and tilt give the closed form of a rotor plane leaned about its sweep direction") {
+  // Rotor 0's plane contains the station's y axis at rotor angle a (x cos a +
+  // depth sin a = 0, so a = -atan2(x, depth)); rotor 1's contains the x axis
+  // (y cos b - depth sin b = 0). Leaning a plane by tau about its in-plane
+  // horizontal (vertical) direction adds sin(tau) y (-sin(tau) x) to cos(tau)
+  // times that; phase is subtracted from the rotor angle. The model stores
+  // the tilt as tan(tau) (as the OOTX terms are used).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p(1.2 * u(rng), 1.0 * u(rng), -1.5 - u(rng));
+    const double depth = -p.z();
+    const double tau = 0.02 * u(rng), phase = 0.06 * u(rng);
+    SweepCalibration c{};
+    c.phase = phase;
+    c.tilt = std::tan(tau);
+    const double a = lh1_angle<double>(c, 0, p) + phase, b = lh1_angle<double>(c, 1, p) + phase;
+    CHECK(std::cos(tau) * (p.x() * std::cos(a) + depth * std::sin(a)) + std::sin(tau) * p.y() == Approx(0.0).margin(1e-12));
+    CHECK(std::cos(tau) * (p.y() * std::cos(b) - depth * std::sin(b)) - std::sin(tau) * p.x() == Approx(0.0).margin(1e-12));
+    // The reading is the one on the front half turn (the plane, not its back).
+    CHECK(std::fabs(a) < kPi / 2);
+    CHECK(std::fabs(b) < kPi / 2);
+  }
+}
+
+TEST_CASE("LH1 solver: synthetic angles from calibrated stations give back the pose") {
+  std::vector<Eigen::Vector3d> points, normals;
+  make_object(points, normals);
+  std::vector<BaseStation> stations = {station_at(1, {2.0, 2.0, 2.2}, {0, 0, 1}, false),
+                                       station_at(2, {-2.0, -1.5, 2.0}, {0, 0, 1}, false)};
+  // Terms of the size first-generation stations carry.
+  stations[0].calibration[0] = {0.031, -0.0081, 0.0027, 1.62, 0.017, 0.0, 0.0};
+  stations[0].calibration[1] = {0.044, 0.0042, -0.0019, -1.1, -0.009, 0.0, 0.0};
+  stations[1].calibration[0] = {0.052, 0.0013, -0.0024, 2.7, 0.0061, 0.0, 0.0};
+  stations[1].calibration[1] = {0.068, -0.0007, -0.0031, 0.21, -0.0038, 0.0, 0.0};
+  LightPoseSolver solver(LighthouseModelKind::lh1, stations, points, normals);
+  std::mt19937 rng(9);
+  int solved = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Pose truth = random_pose(rng);
+    const auto m = observe(solver, stations, points, normals, truth);
+    if (m.size() < 16) continue;
+    LightSolution sol;
+    REQUIRE(solver.solve(m.data(), m.size(), nullptr, sol));  // from the seed, no prior
+    CHECK((sol.model_world.position - truth.position).norm() < 1e-6);
+    CHECK(sol.model_world.rotation.angularDistance(truth.rotation) < 1e-6);
+    CHECK(sol.rms_rad < 1e-8);
+    CHECK(sol.station_mask == 3u);
+    ++solved;
+  }
+  CHECK(solved >= 15);
+}
+
+namespace {
+
+// A Lighthouse 1 OOTX payload (v6) carrying these terms; tilt is sent as an angle.
+std::vector<std::uint8_t> lh1_payload(std::uint32_t id, int mode, const std::array<SweepCalibration, 2>& c,
+                                      const std::array<float, 2>& tilt_angle) {
+  std::vector<std::uint8_t> p(33, 0);
+  auto put16 = [&](std::size_t at, std::uint16_t v) {
+    p[at] = static_cast<std::uint8_t>(v & 0xff);
+    p[at + 1] = static_cast<std::uint8_t>(v >> 8);
+  };
+  for (int i = 0; i < 4; ++i) p[2 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(id >> (8 * i));
+  for (std::size_t a = 0; a < 2; ++a) {
+    put16(6 + 2 * a, to_half(static_cast<float>(c[a].phase)));
+    put16(10 + 2 * a, to_half(tilt_angle[a]));
+    put16(16 + 2 * a, to_half(static_cast<float>(c[a].curve)));
+    put16(23 + 2 * a, to_half(static_cast<float>(c[a].gibbous_phase)));
+    put16(27 + 2 * a, to_half(static_cast<float>(c[a].gibbous_magnitude)));
+  }
+  p[21] = 127;  // up
+  p[31] = static_cast<std::uint8_t>(mode);
+  return p;
+}
+
+struct PoseList final : PoseSink {
+  std::vector<TrackedPose> poses;
+  void on_pose(const TrackedPose& p) override { poses.push_back(p); }
+};
+
+}  // namespace
+
+TEST_CASE("LH1 tracker: Watchman-like flashes and sweeps of two stations give back the pose; OOTX names both") {
+  // Two stations in the two-station cycle (master flashes first, slave
+  // 20,000 ticks later; the one without the skip bit sweeps: slave x, slave
+  // y, master x, master y). Each flash reaches several sensors, two of them
+  // late (short views ending with the full one); lengths carry the
+  // receiver's offset (380 ticks, a wireless tracker's); each report holds
+  // one cycle's pulses newest first, as a Watchman sends them. Terms are
+  // exact half floats, so the OOTX terms equal the file's.
+  const ViveConfig config = synth::tracker_config();
+  std::array<std::array<float, 2>, 2> tilt_angle{};
+  const std::vector<BaseStation> stations = synth::lh1_stations(tilt_angle);
+  const std::vector<bool> bits[2] = {ootx_bits(lh1_payload(stations[0].id, 1, stations[0].calibration, tilt_angle[0])),
+                                     ootx_bits(lh1_payload(stations[1].id, 2, stations[1].calibration, tilt_angle[1]))};
+  LightPoseSolver model(LighthouseModelKind::lh1, stations, config.sensor_positions, config.sensor_normals);
+  PoseList out;
+  LightTracker tracker(config, stations, out);
+  Pose truth;
+  truth.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  truth.position = Eigen::Vector3d(0.2, -0.1, 1.1);
+
+  const double offset = 380.0;
+  std::uint32_t cycle_ticks = 4294967296u - 60u * kLh1CycleTicks;  // across the 32-bit wrap
+  const int cycles = 480;  // each station's OOTX packet (358 bits, one per flash) completes within
+  for (int c = 0; c < cycles; ++c, cycle_ticks += kLh1CycleTicks) {
+    const std::array<bool, 2> data = {bits[0][static_cast<std::size_t>(c) % bits[0].size()],
+                                      bits[1][static_cast<std::size_t>(c) % bits[1].size()]};
+    for (const LightPulse& p : synth::lh1_cycle(model, stations, config, truth, c, cycle_ticks, data, offset))
+      tracker.on_light(p);
+  }
+  // Both slots' OOTX arrived and named the file's stations; before it the modes did.
+  CHECK(tracker.lh1_angles().counts().ootx_packets >= 2);
+  CHECK(tracker.lh1_angles().ootx_station(0).id == stations[0].id);
+  CHECK(tracker.lh1_angles().ootx_station(1).id == stations[1].id);
+  CHECK(tracker.lh1_angles().ootx_station(1).calibration[0].tilt == stations[1].calibration[0].tilt);
+  CHECK(tracker.lh1_station_of_slot(0) == 0);
+  CHECK(tracker.lh1_station_of_slot(1) == 1);
+  CHECK(tracker.lh1_angles().length_offset_ticks() == Approx(offset).margin(10.0));
+  CHECK(tracker.lh1_angles().counts().unclassified == 0);
+  CHECK(tracker.counts().lh1_unidentified == 0);
+  // Poses from the start (the modes, before any OOTX), one per cycle, after a
+  // first pose seen by two stations has been held back 0.5 s (60 cycles).
+  REQUIRE(out.poses.size() > static_cast<std::size_t>(cycles - 70));
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (const TrackedPose& p : out.poses) {
+    CHECK(p.station_mask == 3u);
+    worst_m = std::max(worst_m, (p.model_world.position - truth.position).norm());
+    worst_rad = std::max(worst_rad, p.model_world.rotation.angularDistance(truth.rotation));
+  }
+  // Hits are rounded to whole ticks (7.9 urad, a fixed error per sensor that
+  // a 5 cm object turns into up to ~0.5 mrad at 3 m); measured 0.07 mm, 0.3 mrad.
+  std::printf("LH1 tracker, synthetic: %zu poses, worst %.3f mm, %.4f deg\n", out.poses.size(), worst_m * 1e3,
+              worst_rad * 180.0 / kPi);
+  CHECK(worst_m < 2e-4);
+  CHECK(worst_rad < 1e-3);
 }
 
 TEST_CASE("OOTX: a framed v15 packet decodes to the terms it carries; a flipped bit fails the CRC") {

@@ -140,6 +140,28 @@ TEST_CASE("Configuration: older layout with top-level calibration and model_name
   CHECK(c->model_number == "Old Tracker");
   CHECK(c->is_hmd());
   CHECK(c->imu.acc_bias_mps2.y() == 2.0);
+  CHECK_FALSE(c->imu_axes.present);
+}
+
+TEST_CASE("Configuration: first-generation frames as trackref_from_imu / trackref_from_head poses") {
+  // qx qy qz qw px py pz: the 2016 headset's IMU is turned half a turn about z.
+  const std::string gen1 = R"({"device_class":"hmd","trackref_from_imu":[0,0,-1,0,0.01,-0.02,0.05],)"
+                           R"("trackref_from_head":[0,-1,0,0,0,0,-0.02],)"
+                           R"("lighthouse_config":{"modelPoints":[[0,0,0]],"modelNormals":[[0,0,1]]}})";
+  std::string why;
+  const auto c = parse_config_json(gen1, &why);
+  REQUIRE(c);
+  REQUIRE(c->imu_axes.present);
+  CHECK(c->imu_axes.plus_x.isApprox(Eigen::Vector3d(-1, 0, 0)));
+  CHECK(c->imu_axes.plus_z.isApprox(Eigen::Vector3d(0, 0, 1)));
+  CHECK(c->imu_axes.position.isApprox(Eigen::Vector3d(0.01, -0.02, 0.05)));
+  REQUIRE(c->head.present);
+  CHECK(c->head.plus_x.isApprox(Eigen::Vector3d(-1, 0, 0)));
+  CHECK(c->head.plus_z.isApprox(Eigen::Vector3d(0, 0, -1)));
+  CHECK_FALSE(parse_config_json(R"({"trackref_from_imu":[0,0,0,2,0,0,0]})", &why));
+  CHECK_THAT(why, Catch::Contains("trackref_from_imu"));
+  CHECK_FALSE(parse_config_json(R"({"trackref_from_head":[0,0,1]})", &why));
+  CHECK_THAT(why, Catch::Contains("trackref_from_head"));
 }
 
 TEST_CASE("Configuration errors name what is wrong") {
@@ -274,6 +296,21 @@ TEST_CASE("Lighthouse 1 Watchman light: delta-coded pulses decode to their edges
       CHECK(hit->start_ticks == p.rise);
       CHECK(hit->length_ticks == p.fall - p.rise);
     }
+  }
+  // Light arrives late over the radio, never ahead of its message: the
+  // newest edge's upper byte is the latest at or before the message time,
+  // even when it lags by more than half the 24-bit range (vive_cal's
+  // controller: up to ~170 ms); nearest would put it 2^24 ticks ahead.
+  {
+    const std::uint32_t truth = 0x9b1087e4u, message = 0x9bd80000u;  // 13.1 M ticks (272 ms) late
+    LightBatch late;
+    REQUIRE(decode_watchman_lh1_light(view(encode_lh1_light({{6, truth - 300, truth}})), message, late) == ParseError::none);
+    REQUIRE(late.pulse_count == 1);
+    CHECK(late.pulses[0].start_ticks == truth - 300);
+    CHECK(nearest_ticks24(truth & 0xffffffu, message) == truth + 0x01000000u);
+    CHECK(latest_ticks24(0x123456u, 0x12ff0000u, 0x40000u) == 0x12123456u);
+    CHECK(latest_ticks24(0x020000u, 0x12010000u, 0x40000u) == 0x12020000u);  // within the slack
+    CHECK(latest_ticks24(0x060000u, 0x12010000u, 0x40000u) == 0x11060000u);
   }
   // An inconsistent block: one sensor byte too many.
   Bytes bad = encode_lh1_light(cases[0]);

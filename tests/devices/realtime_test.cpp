@@ -209,3 +209,55 @@ TEST_CASE("Light solving, IMU fusion and the tracker allocate nothing and lock n
   CHECK(poses.fused - fused_before > 200);
   CHECK(poses.finite);
 }
+
+TEST_CASE("Lighthouse 1: flash and sweep decoding, solving and fusion allocate nothing and lock nothing per event") {
+  std::array<std::array<float, 2>, 2> tilt_angle{};
+  const auto stations = synth::lh1_stations(tilt_angle);
+  const ViveConfig config = synth::tracker_config();
+  LightPoseSolver model(LighthouseModelKind::lh1, stations, config.sensor_positions, config.sensor_normals);
+  CountingPoses poses;
+  LightTracker tracker(config, stations, poses);
+  // Two seconds (240 cycles) of a slowly turning object as a Watchman reports
+  // it (newest first, late views of each flash), with 250 Hz IMU samples;
+  // data bits alternate (no OOTX packet: the stations come from their modes).
+  const double rate = 0.3;  // rad/s about world z
+  std::vector<std::vector<LightPulse>> reports;
+  std::vector<ImuSample> imu;
+  for (int c = 0; c < 240; ++c) {
+    const std::uint32_t ticks = 1000000u + static_cast<std::uint32_t>(c) * kLh1CycleTicks;
+    Pose object;
+    object.position = Eigen::Vector3d(0.1, 0.0, 1.0);
+    object.rotation = Eigen::AngleAxisd(rate * ticks / 48e6, Eigen::Vector3d::UnitZ());
+    reports.push_back(synth::lh1_cycle(model, stations, config, object, c, ticks, {c % 2 == 0, c % 3 == 0}, 300.0));
+    for (int k = 0; k < 2; ++k) {
+      ImuSample s;
+      s.ticks = ticks + static_cast<std::uint64_t>(k) * 200000u;
+      s.time_s = s.ticks / 48e6;
+      s.gyro_imu = Eigen::Vector3d(0, 0, rate);
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(rate * s.time_s, Eigen::Vector3d::UnitZ()));
+      s.accel_imu = q.conjugate() * Eigen::Vector3d(0, 0, kStandardGravity);
+      imu.push_back(s);
+    }
+  }
+  auto feed = [&](std::size_t from, std::size_t to) {
+    for (std::size_t c = from; c < to; ++c) {
+      // A report is sent after its cycle: the IMU samples of the cycle first.
+      tracker.on_imu(imu[2 * c]);
+      tracker.on_imu(imu[2 * c + 1]);
+      for (const LightPulse& p : reports[c]) tracker.on_light(p);
+    }
+  };
+  feed(0, 120);
+  const long light_before = poses.light, fused_before = poses.fused;
+  deixis::testing::g_allocations = 0;
+  deixis::testing::g_locks = 0;
+  deixis::testing::g_counting = true;
+  feed(120, reports.size());
+  deixis::testing::g_counting = false;
+  CHECK(deixis::testing::g_allocations == 0);
+  CHECK(deixis::testing::g_locks == 0);
+  CHECK(poses.light - light_before > 100);
+  CHECK(poses.fused - fused_before > 200);
+  CHECK(poses.finite);
+  CHECK(tracker.counts().lh1_unidentified == 0);
+}
