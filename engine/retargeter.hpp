@@ -206,12 +206,22 @@ class Retargeter {
     }
 
     gate_pending_ = false;
-    // The gating only sees the windows' target features: while neither
-    // target moves (most frames), the gates are the previous frame's exactly.
-    if (!gates_valid_ ||
-        user_window_.middleRows<kTargetInputs>(kTargetFeatureOffset) != gated_user_targets_ ||
-        avatar_window_.middleRows<kTargetInputs>(kTargetFeatureOffset) != gated_avatar_targets_) {
+    // The gating only sees the windows' target features, frame t's gate those
+    // of frames 0 .. t: while neither target moves (most frames) the gates
+    // are the previous frame's exactly, and after a switch the frames before
+    // the first changed one keep their gates and GRU states (the run restarts
+    // there, GateArgs::first).
+    int first = 0;
+    if (gates_valid_) {
+      while (first < kWindowFrames &&
+             user_window_.col(first).segment<kTargetInputs>(kTargetFeatureOffset) == gated_user_targets_.col(first) &&
+             avatar_window_.col(first).segment<kTargetInputs>(kTargetFeatureOffset) ==
+                 gated_avatar_targets_.col(first))
+        ++first;
+    }
+    if (first < kWindowFrames) {
       gate_pending_ = true;
+      gate_first_ = first;
       gated_user_targets_ = user_window_.middleRows<kTargetInputs>(kTargetFeatureOffset);
       gated_avatar_targets_ = avatar_window_.middleRows<kTargetInputs>(kTargetFeatureOffset);
       gates_valid_ = true;
@@ -220,7 +230,8 @@ class Retargeter {
   }
 
   GateArgs gate_args() noexcept {
-    return {user_window_.data(), avatar_window_.data(), gate_user_.data(), gate_avatar_.data()};
+    return {user_window_.data(), avatar_window_.data(), gate_user_.data(), gate_avatar_.data(),
+            gating_states_user_.data(), gating_states_avatar_.data(), gate_first_};
   }
 
   ForwardArgs forward_args() noexcept {
@@ -293,6 +304,9 @@ class Retargeter {
   bool gates_valid_ = false;
   Eigen::Matrix<float, kTargetInputs, kWindowFrames> gated_user_targets_, gated_avatar_targets_;
   WindowGate gate_user_, gate_avatar_;
+  // The gating GRU's states after each frame of its last run (GateArgs).
+  Eigen::Matrix<float, kGatingStateFloats, kWindowFrames> gating_states_user_, gating_states_avatar_;
+  int gate_first_ = 0;
   // Between begin_step() and finish_step().
   bool gate_pending_ = false;
   DeicticAction pending_action_ = DeicticAction::pointing;

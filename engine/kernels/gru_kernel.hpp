@@ -31,6 +31,14 @@ struct GruState {
       h[s].store(h_floats[s]);
     }
   }
+
+  /// Sequence s's state from src[s] (P floats).
+  DEIXIS_SIMD_INLINE void load(const float* const (&src)[S]) {
+    DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+      h[s] = Vec<P>::load(src[s]);
+      h[s].store(h_floats[s]);
+    }
+  }
 };
 
 /// A step's gate pre-activations for S sequences (kSplit partial sums of
@@ -103,45 +111,64 @@ DEIXIS_SIMD_INLINE void gru_update(const GruGates<P, S>& g, GruState<P, S>& st) 
   }
 }
 
-/// A two-layer GRU over T frames of S sequences from a zero state, software
+/// A two-layer GRU over frames first .. T - 1 of S sequences, software
 /// pipelined: iteration i computes layer 0's step i and layer 1's step i - 1
 /// (which needs layer 0's step i - 1 only), products of both first, so the
 /// core runs the two layers' activation chains side by side instead of one
-/// after the other. Sequence s's frame t starts at x[s] + t * x_stride. After
-/// layer 1's step t, `on_output(t, state1)` sees its new state (the gating
-/// network keeps every frame's; the recurrent module only the last).
-/// `before_step(i)` runs before layer 0's step i: the recurrent module
-/// computes frame i + 1's input there, work the core overlaps with the
-/// latency-bound steps instead of doing it all before them.
-template <int T, int In, int H, int P, int S, typename OnOutput, typename BeforeStep>
-DEIXIS_SIMD_INLINE void gru2_run(const PackedGruLayer<In, H, P>& layer0, const PackedGruLayer<H, H, P>& layer1,
-                                 const float* const (&x)[S], int x_stride, OnOutput&& on_output,
-                                 BeforeStep&& before_step) {
+/// after the other. The states before frame `first` are set by
+/// `init(state0, state1)` (a zero state for first = 0). Sequence s's frame t
+/// starts at x[s] + t * x_stride. After layer 0's step t,
+/// `on_layer0(t, state0)`, and after layer 1's step t, `on_output(t,
+/// state1)`, see the new states (the gating network keeps every frame's; the
+/// recurrent module only the last). `before_step(i)` runs before layer 0's
+/// step i: the recurrent module computes frame i + 1's input there, work the
+/// core overlaps with the latency-bound steps instead of doing it all before
+/// them.
+template <int T, int In, int H, int P, int S, typename Init, typename OnLayer0, typename OnOutput,
+          typename BeforeStep>
+DEIXIS_SIMD_INLINE void gru2_run_from(const PackedGruLayer<In, H, P>& layer0, const PackedGruLayer<H, H, P>& layer1,
+                                      const float* const (&x)[S], int x_stride, int first, Init&& init,
+                                      OnLayer0&& on_layer0, OnOutput&& on_output, BeforeStep&& before_step) {
   GruState<P, S> st0, st1;
-  st0.reset();
-  st1.reset();
+  init(st0, st1);
   GruGates<P, S> g0, g1;
   const float* h0[S];
   const float* xt[S];
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
     h0[s] = st0.h_floats[s];
-    xt[s] = x[s];
+    xt[s] = x[s] + first * x_stride;
   }
-  before_step(0);
+  before_step(first);
   gru_gates<In, H, P, S>(layer0, xt, st0, g0);
   gru_update(g0, st0);
-  for (int i = 1; i < T; ++i) {
+  on_layer0(first, st0);
+  for (int i = first + 1; i < T; ++i) {
     DEIXIS_UNROLL for (int s = 0; s < S; ++s) xt[s] = x[s] + i * x_stride;
     before_step(i);
     gru_gates<In, H, P, S>(layer0, xt, st0, g0);
     gru_gates<H, H, P, S>(layer1, h0, st1, g1);  // layer 0's step i - 1, not yet overwritten
     gru_update(g0, st0);
     gru_update(g1, st1);
+    on_layer0(i, st0);
     on_output(i - 1, st1);
   }
   gru_gates<H, H, P, S>(layer1, h0, st1, g1);
   gru_update(g1, st1);
   on_output(T - 1, st1);
+}
+
+/// gru2_run_from over all T frames from a zero state.
+template <int T, int In, int H, int P, int S, typename OnOutput, typename BeforeStep>
+DEIXIS_SIMD_INLINE void gru2_run(const PackedGruLayer<In, H, P>& layer0, const PackedGruLayer<H, H, P>& layer1,
+                                 const float* const (&x)[S], int x_stride, OnOutput&& on_output,
+                                 BeforeStep&& before_step) {
+  gru2_run_from<T>(
+      layer0, layer1, x, x_stride, 0,
+      [](GruState<P, S>& st0, GruState<P, S>& st1) {
+        st0.reset();
+        st1.reset();
+      },
+      [](int, const GruState<P, S>&) {}, on_output, before_step);
 }
 
 }  // namespace deixis::DEIXIS_SIMD_NS

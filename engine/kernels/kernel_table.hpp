@@ -12,12 +12,26 @@
 
 namespace deixis {
 
+/// Floats kept per window frame of the gating GRU's states (GateArgs): its
+/// two layers' 6 units, each padded to 8.
+inline constexpr int kGatingStateFloats = 16;
+
 /// The gating network's inputs and outputs for one avatar (its two windows).
 struct GateArgs {
   const float* user_window;
   const float* avatar_window;
   float* gate_user;
   float* gate_avatar;
+  /// The gating GRU's states after each frame of the last run, 16 x 20 per
+  /// window (layer 0's 8 floats, then layer 1's), kept by the caller between
+  /// runs. When a window's first `first` frames hold the same target
+  /// features as at the last run, so are their states and gates: the run
+  /// restarts at frame `first` from the kept states (exact; the gates of
+  /// the earlier frames stay as they are). Null: every run from frame 0,
+  /// nothing kept.
+  float* states_user = nullptr;
+  float* states_avatar = nullptr;
+  int first = 0;  ///< 0 .. 19; read only with states
 };
 
 /// The rest of the window forward for one avatar. The products' 20 columns

@@ -31,31 +31,83 @@ DEIXIS_SIMD_INLINE void softmax6(const float* logits, float* gate) {
   DEIXIS_UNROLL for (int e = 0; e < kKernelExperts; ++e) gate[e] = ex[e] * inv;
 }
 
-/// S windows' gates: windows[s] is a 16 x 20 window, gates[s] its 6 x 20 gate.
+inline constexpr int kKernelGatingState = kGatingStateFloats;
+
+/// S windows' gates from frame `first` on: windows[s] is a 16 x 20 window,
+/// gates[s] its 6 x 20 gate, states[s] its 16 x 20 kept states or null
+/// (written from frame `first` where set; read at frame first - 1, so every
+/// one must be set when first > 0).
 template <int S>
-inline void gate_windows(const PackedNetwork& net, const float* const (&windows)[S], float* const (&gates)[S]) {
+inline void gate_windows(const PackedNetwork& net, const float* const (&windows)[S], float* const (&gates)[S],
+                         float* const (&states)[S], int first) {
   const float* x[S];
   DEIXIS_UNROLL for (int s = 0; s < S; ++s) x[s] = windows[s] + kKernelTargetRow;
-  gru2_run<kKernelFrames>(
-      net.gating0, net.gating1, x, kKernelRow,
-      [&](int t, const GruState<8, S>& st) {
-        DEIXIS_UNROLL for (int s = 0; s < S; ++s) softmax6(st.h_floats[s], gates[s] + t * kKernelExperts);
+  gru2_run_from<kKernelFrames>(
+      net.gating0, net.gating1, x, kKernelRow, first,
+      [&](GruState<8, S>& st0, GruState<8, S>& st1) {
+        if (first == 0) {
+          st0.reset();
+          st1.reset();
+          return;
+        }
+        const float* s0[S];
+        const float* s1[S];
+        DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+          s0[s] = states[s] + (first - 1) * kKernelGatingState;
+          s1[s] = s0[s] + 8;
+        }
+        st0.load(s0);
+        st1.load(s1);
+      },
+      [&](int t, const GruState<8, S>& st0) {
+        DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+          if (states[s] != nullptr) st0.h[s].store(states[s] + t * kKernelGatingState);
+        }
+      },
+      [&](int t, const GruState<8, S>& st1) {
+        DEIXIS_UNROLL for (int s = 0; s < S; ++s) {
+          softmax6(st1.h_floats[s], gates[s] + t * kKernelExperts);
+          if (states[s] != nullptr) st1.h[s].store(states[s] + t * kKernelGatingState + 8);
+        }
       },
       [](int) {});
 }
 
+/// Where an avatar's run may start: its `first` when it keeps both windows' states.
+DEIXIS_SIMD_INLINE int gate_first(const GateArgs& a) {
+  return a.states_user != nullptr && a.states_avatar != nullptr ? a.first : 0;
+}
+
+DEIXIS_SIMD_INLINE void gate_one(const PackedNetwork& net, const GateArgs& a) {
+  const float* const w[2] = {a.user_window, a.avatar_window};
+  float* const g[2] = {a.gate_user, a.gate_avatar};
+  float* const st[2] = {a.states_user, a.states_avatar};
+  gate_windows<2>(net, w, g, st, gate_first(a));
+}
+
 inline void gate(const PackedNetwork& net, const GateArgs* a, int count) noexcept {
   int b = 0;
-  for (; b + 2 <= count; b += 2) {  // two avatars: four windows in lockstep
-    const float* const w[4] = {a[b].user_window, a[b].avatar_window, a[b + 1].user_window, a[b + 1].avatar_window};
-    float* const g[4] = {a[b].gate_user, a[b].gate_avatar, a[b + 1].gate_user, a[b + 1].gate_avatar};
-    gate_windows<4>(net, w, g);
+  while (b + 2 <= count) {
+    const GateArgs& p = a[b];
+    const GateArgs& q = a[b + 1];
+    const int fp = gate_first(p), fq = gate_first(q);
+    const int first = fp < fq ? fp : fq;
+    // Two avatars in lockstep (four windows) from the earlier first frame,
+    // unless one would be carried through many frames it does not need: a
+    // step of four windows costs about 1.5 steps of two (measured on the
+    // batch bench; 1.0 to 2.0 differ by less than the noise).
+    if (3 * (kKernelFrames - first) > 2 * ((kKernelFrames - fp) + (kKernelFrames - fq))) {
+      gate_one(net, p);
+      ++b;
+      continue;
+    }
+    const float* const w[4] = {p.user_window, p.avatar_window, q.user_window, q.avatar_window};
+    float* const g[4] = {p.gate_user, p.gate_avatar, q.gate_user, q.gate_avatar};
+    float* const st[4] = {p.states_user, p.states_avatar, q.states_user, q.states_avatar};
+    gate_windows<4>(net, w, g, st, first);
+    b += 2;
   }
-  for (; b < count; ++b) {
-    const float* const w[2] = {a[b].user_window, a[b].avatar_window};
-    float* const g[2] = {a[b].gate_user, a[b].gate_avatar};
-    gate_windows<2>(net, w, g);
-  }
+  for (; b < count; ++b) gate_one(net, a[b]);
 }
 
 /// MotionNet on [c, scale] with the avatar's last gate: y[21].

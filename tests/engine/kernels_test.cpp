@@ -126,6 +126,50 @@ TEST_CASE("each kernel build equals the plain network: gates, products, forward"
   }
 }
 
+TEST_CASE("each kernel build's gating restarted at a frame from its kept states equals the full run",
+          "[engine][kernels]") {
+  // GateArgs::first: a window whose first frames' target features are those
+  // of the last run keeps their states. Reference: the full run of the new
+  // windows (no states), for every restart frame, one avatar and pairs.
+  const auto model = testing::random_model(16);
+  std::mt19937 rng(16);
+  for (const NetworkKernels* k : available_kernels()) {
+    for (int first = 1; first < kWindowFrames; first += 3) {
+      InputWindow user[2], avatar[2];
+      WindowGate gu[2], ga[2], full_u[2], full_a[2];
+      Eigen::Matrix<float, kGatingStateFloats, kWindowFrames> su[2], sa[2];
+      GateArgs args[2];
+      for (int b = 0; b < 2; ++b) {
+        user[b] = random_window(rng, 1.0f);
+        avatar[b] = random_window(rng, 0.95f);
+        args[b] = GateArgs{user[b].data(), avatar[b].data(), gu[b].data(), ga[b].data(), su[b].data(), sa[b].data(), 0};
+      }
+      k->gate(model->packed, args, 2);  // the last run: keeps every frame's states
+      for (int b = 0; b < 2; ++b) {
+        // New target features from frame `first` (the second avatar one frame later).
+        const int from = b == 0 ? first : std::min(first + 1, kWindowFrames - 1);
+        for (int t = from; t < kWindowFrames; ++t) {
+          user[b].col(t).segment<kTargetInputs>(kTargetFeatureOffset) += Eigen::Vector3f(0.3f, -0.2f, 0.1f);
+          avatar[b].col(t).segment<kTargetInputs>(kTargetFeatureOffset) -= Eigen::Vector3f(0.1f, 0.4f, 0.2f);
+        }
+        args[b].first = from;
+        const GateArgs plain{user[b].data(), avatar[b].data(), full_u[b].data(), full_a[b].data()};
+        k->gate(model->packed, &plain, 1);
+      }
+      // One avatar, then both (the first one again: its restart rewrote only
+      // frames from `first`, whose kept states are again valid for it).
+      for (int count : {1, 2}) {
+        INFO(k->isa << " first " << first << " avatars " << count);
+        k->gate(model->packed, args, count);
+        for (int b = 0; b < count; ++b) {
+          CHECK(max_abs_diff(gu[b], full_u[b]) == 0.0);  // the same arithmetic, so the same floats
+          CHECK(max_abs_diff(ga[b], full_a[b]) == 0.0);
+        }
+      }
+    }
+  }
+}
+
 TEST_CASE("the whole window forward through each build equals the plain one", "[engine][kernels]") {
   const auto model = testing::random_model(15);
   std::mt19937 rng(15);

@@ -2,6 +2,8 @@
 // row, target switches, the automatic mode, mirroring, and bad input.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "engine/retargeter.hpp"
 #include "support/random_model.hpp"
 #include "support/synthetic_session.hpp"
@@ -69,6 +71,43 @@ TEST_CASE("start-up fills both windows; afterwards each output becomes the avata
               .cwiseAbs()
               .maxCoeff() < 1e-5f);
   }
+}
+
+TEST_CASE("through switches, glides and a moving target, each step equals the network run afresh on its windows",
+          "[engine]") {
+  // The Retargeter keeps the gates, and after a switch the gating GRU's
+  // states of the frames before the first changed target feature, instead
+  // of recomputing them (GateArgs::first). Reference: forward_window on the
+  // same windows, gating every frame from a zero state.
+  const auto model = testing::random_model(23);
+  RetargeterConfig c;
+  c.user_root_world = root(0.5f, 1.6f, 1.0f, 0.3f);
+  c.avatar_root_world = root(-2.0f, 1.5f, 0.0f, -1.0f);
+  c.target_transition.transition_frames = 7;
+  auto frames = testing::synthetic_session(acts(), c.user_root_world, c.avatar_root_world, 1.0f);
+  // A stretch where the user's target drifts every frame (each frame a new
+  // first changed frame, the last).
+  for (std::size_t k = 60; k < 75 && k < frames.size(); ++k)
+    frames[k].user_target_world += Eigen::Vector3f(0.002f * static_cast<float>(k - 59), 0, 0);
+  Retargeter r(model, c);
+  float worst = 0.0f;
+  int switches = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const InputWindow avatar_in = r.avatar_window();
+    const auto before = r.user_window().middleRows<kTargetInputs>(kTargetFeatureOffset).eval();
+    REQUIRE(r.step(frames[k].user, frames[k].user_target_world, frames[k].avatar_target_world) == StepStatus::ok);
+    if (k == 0) continue;
+    if (r.user_window().middleRows<kTargetInputs>(kTargetFeatureOffset).col(kWindowFrames - 1) !=
+        before.col(kWindowFrames - 1))
+      ++switches;
+    NetworkOutput y;
+    ForwardScratch s;
+    forward_window(*model, r.user_window(), avatar_in, y, s);
+    if (r.effectors().action == DeicticAction::pointing) apply_pointing_scale(y, 1.0f);
+    worst = std::max(worst, (y - r.effectors().y).cwiseAbs().maxCoeff());
+  }
+  CHECK(switches > 20);  // the session does exercise partial gating runs
+  CHECK(worst < 1e-6f);
 }
 
 TEST_CASE("pointing scales the output positions by the avatar's scale; touching feeds the scale", "[engine]") {
