@@ -66,7 +66,7 @@ void LightTracker::on_light(const LightPulse& p) {
   Lh2Angle a;
   if (p.channel >= kLh2Channels || !angles_.on_sweep(p, a)) return;
   const int station = station_of_channel_[p.channel];
-  if (station < 0) {
+  if (station < 0 || ((lh1_slot_mask() >> station) & 1u)) {  // none, or a Lighthouse 1 station's mode
     ++counts_.unknown_channel;
     return;
   }
@@ -140,6 +140,8 @@ void LightTracker::solve(std::uint64_t now, bool lh1) {
   std::size_t n = 0;
   std::uint64_t newest = 0;
   for (std::size_t st = 0; st < readings_.size(); ++st) {
+    // A station serving a Lighthouse 1 slot is only read by Lighthouse 1 solves, and the others only by Lighthouse 2 ones.
+    if (((lh1_slot_mask() >> st) & 1u) != (lh1 ? 1u : 0u)) continue;
     // Lighthouse 1: a station sweeps each rotor every fourth cycle (two stations take turns).
     const auto window = static_cast<std::uint64_t>(
         lh1 ? settings_.window_turns * 4.0 * kLh1CycleTicks : settings_.window_turns * angles_.period_ticks(stations_[st].channel));

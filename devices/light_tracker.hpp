@@ -75,7 +75,7 @@ struct LightTrackerSettings {
 
 struct LightTrackerCounts {
   std::uint64_t solves = 0, solve_failures = 0, seeds = 0;
-  std::uint64_t unknown_channel = 0;  ///< sweeps from a channel no configured station uses
+  std::uint64_t unknown_channel = 0;  ///< sweeps from a channel no configured station uses (or whose station serves a Lighthouse 1 slot)
   std::uint64_t unmapped_sensor = 0;  ///< sweeps whose sensor is not in the channel map
   std::uint64_t lh1_unidentified = 0; ///< Lighthouse 1 sweeps of a slot no station is known for (no OOTX yet, no station of its mode)
   std::uint64_t fused = 0;
@@ -119,6 +119,12 @@ class LightTracker final : public ViveEventSink {
   void on_lh1_pulse(const LightPulse& p);
   void on_lh1_event(const Lh1Event& e);
   void clear_lh1_readings(int station);
+  std::uint32_t lh1_slot_mask() const {
+    std::uint32_t m = 0;
+    for (int st : lh1_slot_station_)
+      if (st >= 0) m |= 1u << st;
+    return m;
+  }
   int mapped_sensor(int raw);
 
   std::vector<BaseStation> stations_;
