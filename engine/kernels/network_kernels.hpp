@@ -11,6 +11,7 @@
 // Several avatars go through each stage together in blocks (kBlock GRU
 // sequences in lockstep, one column load for all of them).
 #include "expert_kernel.hpp"
+#include "gating_pair_kernel.hpp"
 #include "gru_kernel.hpp"
 #include "kernel_table.hpp"
 
@@ -73,16 +74,63 @@ inline void gate_windows(const PackedNetwork& net, const float* const (&windows)
       [](int) {});
 }
 
+#if DEIXIS_SIMD_MAX_LANES >= 16
+/// gate_windows for Q avatars with both windows of an avatar in one
+/// register (gating_pair_kernel.hpp): the same floats, half the instructions.
+template <int Q>
+inline void gate_avatar_pairs(const PackedNetwork& net, const GateArgs* const (&a)[Q], int first) {
+  const float* wa[Q];
+  const float* wb[Q];
+  DEIXIS_UNROLL for (int q = 0; q < Q; ++q) {
+    wa[q] = a[q]->user_window;
+    wb[q] = a[q]->avatar_window;
+  }
+  gru2_pair_run_from<Q>(
+      net.gating0, net.gating1, wa, wb, kKernelRow, kKernelTargetRow, first, kKernelFrames,
+      [&](Vec<16> (&h0)[Q], Vec<16> (&h1)[Q]) {
+        DEIXIS_UNROLL for (int q = 0; q < Q; ++q) {
+          if (first == 0) {
+            h0[q] = h1[q] = Vec<16>::zero();
+            continue;
+          }
+          const int at = (first - 1) * kKernelGatingState;
+          h0[q] = load_halves(a[q]->states_user + at, a[q]->states_avatar + at);
+          h1[q] = load_halves(a[q]->states_user + at + 8, a[q]->states_avatar + at + 8);
+        }
+      },
+      [&](int t, const Vec<16> (&h0)[Q]) {
+        DEIXIS_UNROLL for (int q = 0; q < Q; ++q) {
+          if (a[q]->states_user != nullptr && a[q]->states_avatar != nullptr)
+            store_halves(h0[q], a[q]->states_user + t * kKernelGatingState,
+                         a[q]->states_avatar + t * kKernelGatingState);
+        }
+      },
+      [&](int t, const Vec<16> (&h1)[Q]) {
+        DEIXIS_UNROLL for (int q = 0; q < Q; ++q) {
+          softmax6_pair(h1[q], a[q]->gate_user + t * kKernelExperts, a[q]->gate_avatar + t * kKernelExperts);
+          if (a[q]->states_user != nullptr && a[q]->states_avatar != nullptr)
+            store_halves(h1[q], a[q]->states_user + t * kKernelGatingState + 8,
+                         a[q]->states_avatar + t * kKernelGatingState + 8);
+        }
+      });
+}
+#endif
+
 /// Where an avatar's run may start: its `first` when it keeps both windows' states.
 DEIXIS_SIMD_INLINE int gate_first(const GateArgs& a) {
   return a.states_user != nullptr && a.states_avatar != nullptr ? a.first : 0;
 }
 
 DEIXIS_SIMD_INLINE void gate_one(const PackedNetwork& net, const GateArgs& a) {
+#if DEIXIS_SIMD_MAX_LANES >= 16
+  const GateArgs* const one[1] = {&a};
+  gate_avatar_pairs<1>(net, one, gate_first(a));
+#else
   const float* const w[2] = {a.user_window, a.avatar_window};
   float* const g[2] = {a.gate_user, a.gate_avatar};
   float* const st[2] = {a.states_user, a.states_avatar};
   gate_windows<2>(net, w, g, st, gate_first(a));
+#endif
 }
 
 inline void gate(const PackedNetwork& net, const GateArgs* a, int count) noexcept {
@@ -92,10 +140,18 @@ inline void gate(const PackedNetwork& net, const GateArgs* a, int count) noexcep
     const GateArgs& q = a[b + 1];
     const int fp = gate_first(p), fq = gate_first(q);
     const int first = fp < fq ? fp : fq;
+#if DEIXIS_SIMD_MAX_LANES >= 16
+    // Two avatars in lockstep from the earlier first frame: a step of two
+    // packed pairs costs little more than one's (one is latency-bound;
+    // gate_one 4,200 TSC cycles, a pair 6,200 on the batch bench's core).
+    const GateArgs* const two[2] = {&p, &q};
+    gate_avatar_pairs<2>(net, two, first);
+#else
     // Two avatars in lockstep (four windows) from the earlier first frame,
     // unless one would be carried through many frames it does not need: a
-    // step of four windows costs about 1.5 steps of two (measured on the
-    // batch bench; 1.0 to 2.0 differ by less than the noise).
+    // step of four windows costs about 1.5 steps of two (measured with
+    // AVX2-width steps on the batch bench; 1.0 to 2.0 differ by less than
+    // the noise).
     if (3 * (kKernelFrames - first) > 2 * ((kKernelFrames - fp) + (kKernelFrames - fq))) {
       gate_one(net, p);
       ++b;
@@ -105,6 +161,7 @@ inline void gate(const PackedNetwork& net, const GateArgs* a, int count) noexcep
     float* const g[4] = {p.gate_user, p.gate_avatar, q.gate_user, q.gate_avatar};
     float* const st[4] = {p.states_user, p.states_avatar, q.states_user, q.states_avatar};
     gate_windows<4>(net, w, g, st, first);
+#endif
     b += 2;
   }
   for (; b < count; ++b) gate_one(net, a[b]);
