@@ -1,6 +1,8 @@
-// Any sequence of syncs, sweeps and IMU samples into a LightTracker (angles,
-// OOTX, solver, filter) with a synthetic device and two stations: no crash,
+// Any sequence of syncs, sweeps (Lighthouse 2, and Lighthouse 1 flashes and
+// sweeps) and IMU samples into a LightTracker (angles, OOTX, solver, filter)
+// with a synthetic device and four stations (two of each kind): no crash,
 // and every pose out is finite with a unit quaternion.
+#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -21,7 +23,13 @@ struct CheckedSink final : PoseSink {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const auto stations = synth::stations();
+  // Two Lighthouse 2 stations (channels 3, 11) and two Lighthouse 1 ones (modes 1, 2).
+  static const auto stations = [] {
+    auto s = synth::stations();
+    std::array<std::array<float, 2>, 2> tilt{};
+    for (const BaseStation& b : synth::lh1_stations(tilt)) s.push_back(b);
+    return s;
+  }();
   static const ViveConfig config = synth::tracker_config();
   CheckedSink sink;
   LightTracker tracker(config, stations, sink);

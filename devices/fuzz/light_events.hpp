@@ -1,7 +1,8 @@
 // The event encoding of fuzz_light_tracker (and its seeds): a byte stream of
 // events, each a kind byte then its fields, little-endian:
 //   kind % 4 == 0: sync   [channel][ticks u32][ootx bit]
-//   kind % 4 == 1: sweep  [channel][sensor][ticks u32]
+//   kind % 4 == 1: sweep  [channel][sensor][ticks u32], and for channel 255
+//                  (Lighthouse 1: flashes and sweeps by length) [length u16]
 //   kind % 4 == 2: IMU    [dt ticks u16][accel 3 x i16][gyro 3 x i16] (1/1000 g, 1/1000 rad/s)
 //   kind % 4 == 3: IMU    [dt ticks u16][accel 3 x f64][gyro 3 x f64] (any bits: NaN, inf)
 #pragma once
@@ -34,8 +35,13 @@ void for_each_light_event(const std::uint8_t* d, std::size_t n, Sink& sink) {
       p.channel = d[o];
       p.sensor = d[o + 1];
       p.start_ticks = u32(o + 2);
-      sink.on_light(p);
       o += 6;
+      if (p.channel == 255) {
+        if (n - o < 2) return;
+        p.length_ticks = static_cast<std::uint32_t>(d[o]) | (static_cast<std::uint32_t>(d[o + 1]) << 8);
+        o += 2;
+      }
+      sink.on_light(p);
     } else {
       const std::size_t need = kind == 2 ? 14 : 50;
       if (n - o < need) return;
@@ -72,6 +78,10 @@ inline void put_sweep(std::vector<std::uint8_t>& out, const LightPulse& p) {
   out.push_back(p.channel);
   out.push_back(p.sensor);
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(p.start_ticks >> (8 * i)));
+  if (p.channel == 255) {
+    out.push_back(static_cast<std::uint8_t>(p.length_ticks & 0xff));
+    out.push_back(static_cast<std::uint8_t>((p.length_ticks >> 8) & 0xff));
+  }
 }
 inline void put_imu(std::vector<std::uint8_t>& out, std::uint16_t dt, const Eigen::Vector3d& accel_g_milli,
                     const Eigen::Vector3d& gyro_milli) {

@@ -91,6 +91,10 @@ void synthetic(const fs::path& out) {
   chunks.push_back({0x11, 0x00});
   put(out / "vive_config", "chunks", frame(chunks));
   put(out / "vive_config", "json", Bytes(json.begin(), json.end()));
+  const std::string gen1 =
+      R"({"device_class":"hmd","trackref_from_imu":[0,0,-1,0,0.01,-0.005,0.05],"trackref_from_head":[0,-1,0,0,0,0,-0.02],)"
+      R"("lighthouse_config":{"modelPoints":[[0,0,0.1]],"modelNormals":[[0,0,1]]}})";
+  put(out / "vive_config", "json_first_generation", Bytes(gen1.begin(), gen1.end()));
 
   // Event grammar: one IMU event; flag grammar: IMU flag then an input block.
   Bytes m1{0x10, 15, 0x20, 0xe8, 0x40};
@@ -148,6 +152,24 @@ void synthetic(const fs::path& out) {
         for (int i = 0; i < 4; ++i) fuzz::put_imu(ev, 48000, Eigen::Vector3d(0, 0, 1000), Eigen::Vector3d::Zero());
       }
     put(out / "light_tracker", "two_stations_still", Bytes(ev.begin(), ev.end()));
+  }
+  // The same for two Lighthouse 1 stations: a few cycles as a Watchman reports them.
+  {
+    using namespace deixis::devices;
+    std::array<std::array<float, 2>, 2> tilt{};
+    const auto stations = synth::lh1_stations(tilt);
+    const ViveConfig config = synth::tracker_config();
+    LightPoseSolver model(LighthouseModelKind::lh1, stations, config.sensor_positions, config.sensor_normals);
+    Pose object;
+    object.position = Eigen::Vector3d(0.1, 0.0, 1.0);
+    std::vector<std::uint8_t> ev;
+    for (int c = 0; c < 8; ++c) {
+      for (const LightPulse& p : synth::lh1_cycle(model, stations, config, object, c, 1000000u + c * kLh1CycleTicks,
+                                                  {c % 2 == 0, false}, 300.0))
+        fuzz::put_sweep(ev, p);
+      for (int i = 0; i < 2; ++i) fuzz::put_imu(ev, 60000, Eigen::Vector3d(0, 0, 1000), Eigen::Vector3d::Zero());
+    }
+    put(out / "light_tracker", "lh1_two_stations_still", Bytes(ev.begin(), ev.end()));
   }
   put(out / "base_stations", "one_station",
       text_bytes("\"v\":\"0\"\n\"lighthouse0\":{\n\"index\":\"0\",\n\"id\":\"-5\",\n\"mode\":\"3\",\n"
