@@ -61,18 +61,29 @@ void Lh1AngleDecoder::close_flash(Events& out, std::size_t& n) {
   Lh1Event e;
   e.ticks = flash_start_;
   const std::uint32_t since = flash_start_ - last_flash_;
-  // The second flash of a pair follows the first by 20,000 ticks.
-  const bool second = have_flash_ && since > 15000 && since < 25000 && last_slot_ == 0;
+  // The second flash of a pair follows the first by 20,000 ticks; when the
+  // first was not seen, the second still stands 20,000 ticks into a cycle
+  // (counted from the last cycle start, within a few cycles).
+  const std::uint32_t since_cycle = flash_start_ - cycle_start_;
+  const std::uint32_t into_cycle = since_cycle % kLh1CycleTicks;
+  const bool pair = have_flash_ && since > 15000 && since < 25000 && last_slot_ == 0;
+  const bool alone = have_cycle_ && !pair && since_cycle < 8 * kLh1CycleTicks && into_cycle > 15000 && into_cycle < 25000;
+  const bool second = pair || alone;
+  if (alone) {
+    // Its cycle started where the unseen first flash would have been; nothing sweeps until a flash says so.
+    cycle_start_ = flash_start_ - into_cycle;
+    sweeping_slot_ = -1;
+  }
   e.kind = Lh1Event::Kind::flash;
   e.slot = second ? 1 : 0;
   e.axis = static_cast<int>(code & 1);
   e.data = (code & 2) != 0;
   e.skip = (code & 4) != 0;
-  e.cycle_start = !second;
+  e.cycle_start = !second || alone;
   have_flash_ = true;
   last_flash_ = flash_start_;
   last_slot_ = e.slot;
-  if (e.cycle_start) {
+  if (!second) {
     cycle_start_ = flash_start_;
     have_cycle_ = true;
     sweeping_slot_ = -1;

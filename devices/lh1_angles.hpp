@@ -37,7 +37,7 @@ struct Lh1Event {
   int slot = 0;          ///< flash position in the cycle: 0 first, 1 second (the station's identity until OOTX names it)
   int axis = 0;          ///< flash: the axis it announces; sweep: the rotor that swept
   bool skip = false, data = false;  ///< flash bits
-  bool cycle_start = false;         ///< flash: it began a cycle
+  bool cycle_start = false;         ///< flash: it began a cycle (or is the first seen of one whose first flash was not)
   int sensor = 0;        ///< sweep: raw sensor channel
   double angle = 0.0;    ///< sweep: rad
   std::uint32_t ticks = 0;

@@ -96,11 +96,12 @@ inline Turn turn(const LightPoseSolver& model, int station_index, const BaseStat
 /// x, master y); each flash reaches three sensors, two of them late (short
 /// views ending with the full one), its length 2750 + length_offset + 500 x
 /// code ticks; `data[s]` is station s's OOTX bit; pulses newest first (by
-/// falling edge). `model` is a Lighthouse 1 solver over `stations`.
+/// falling edge). `model` is a Lighthouse 1 solver over `stations`. Without
+/// `master_seen` the master's flash reaches no sensor (its sweep still does).
 inline std::vector<LightPulse> lh1_cycle(const LightPoseSolver& model, const std::vector<BaseStation>& stations,
                                          const ViveConfig& c, const Pose& object_world, int cycle,
                                          std::uint32_t cycle_ticks, const std::array<bool, 2>& data,
-                                         double length_offset) {
+                                         double length_offset, bool master_seen = true) {
   constexpr double pi = 3.14159265358979323846;
   const int phase = cycle % 4, axis = phase & 1, sweeper = phase < 2 ? 1 : 0;
   std::vector<LightPulse> report;
@@ -110,6 +111,7 @@ inline std::vector<LightPulse> lh1_cycle(const LightPoseSolver& model, const std
     flash_start[s] = cycle_ticks + static_cast<std::uint32_t>(s) * 20000u;
     const auto length = static_cast<std::uint32_t>(2750.0 + length_offset + 500.0 * code);
     for (std::uint32_t late : {0u, 700u, 1900u}) {
+      if (s == 0 && !master_seen) break;
       LightPulse p;
       p.sensor = static_cast<std::uint8_t>(3 + late / 100);
       p.start_ticks = flash_start[s] + late;

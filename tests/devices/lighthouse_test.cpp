@@ -255,13 +255,41 @@ TEST_CASE("LH1 tracker: Watchman-like flashes and sweeps of two stations give ba
 
   const double offset = 380.0;
   std::uint32_t cycle_ticks = 4294967296u - 60u * kLh1CycleTicks;  // across the 32-bit wrap
+  const std::uint32_t first_cycle = cycle_ticks;
+  // The same pulses through a decoder of their own: every sweep is the true sweeper's, every flash in its slot.
+  Lh1AngleDecoder decoder;
+  Lh1AngleDecoder::Events events{};
+  int sweeps = 0, wrong_slot = 0, flashes = 0, wrong_flash = 0;
+  auto check_events = [&](std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Lh1Event& e = events[i];
+      const std::uint32_t into = e.ticks - first_cycle;
+      const int cycle = static_cast<int>(into / kLh1CycleTicks);
+      if (e.kind == Lh1Event::Kind::sweep) {
+        ++sweeps;
+        wrong_slot += e.slot != (cycle % 4 < 2 ? 1 : 0) || e.axis != (cycle & 1);
+      } else if (e.kind == Lh1Event::Kind::flash) {
+        ++flashes;
+        wrong_flash += e.slot != (into % kLh1CycleTicks >= 20000u ? 1 : 0);
+      }
+    }
+  };
   const int cycles = 480;  // each station's OOTX packet (358 bits, one per flash) completes within
   for (int c = 0; c < cycles; ++c, cycle_ticks += kLh1CycleTicks) {
     const std::array<bool, 2> data = {bits[0][static_cast<std::size_t>(c) % bits[0].size()],
                                       bits[1][static_cast<std::size_t>(c) % bits[1].size()]};
-    for (const LightPulse& p : synth::lh1_cycle(model, stations, config, truth, c, cycle_ticks, data, offset))
+    // Late on (both packets are in by cycle 358), every fifth master flash is not seen: the slave's
+    // flash must still be told the second of its cycle by its place (else its sweeps go to the master).
+    const bool master_seen = c < 400 || c % 5 != 0;
+    for (const LightPulse& p : synth::lh1_cycle(model, stations, config, truth, c, cycle_ticks, data, offset, master_seen)) {
       tracker.on_light(p);
+      check_events(decoder.on_pulse(p, events));
+    }
   }
+  CHECK(sweeps > cycles * 8);
+  CHECK(wrong_slot == 0);
+  CHECK(flashes > cycles * 19 / 10);
+  CHECK(wrong_flash == 0);
   // Both slots' OOTX arrived and named the file's stations; before it the modes did.
   CHECK(tracker.lh1_angles().counts().ootx_packets >= 2);
   CHECK(tracker.lh1_angles().ootx_station(0).id == stations[0].id);
@@ -273,8 +301,9 @@ TEST_CASE("LH1 tracker: Watchman-like flashes and sweeps of two stations give ba
   CHECK(tracker.lh1_angles().counts().unclassified == 0);
   CHECK(tracker.counts().lh1_unidentified == 0);
   // Poses from the start (the modes, before any OOTX), one per cycle, after a
-  // first pose seen by two stations has been held back 0.5 s (60 cycles).
-  REQUIRE(out.poses.size() > static_cast<std::size_t>(cycles - 70));
+  // first pose seen by two stations has been held back 0.5 s (60 cycles);
+  // a cycle whose master flash is not seen may bring nothing new (16 of them).
+  REQUIRE(out.poses.size() > static_cast<std::size_t>(cycles - 70 - 16));
   double worst_m = 0.0, worst_rad = 0.0;
   for (const TrackedPose& p : out.poses) {
     CHECK(p.station_mask == 3u);
