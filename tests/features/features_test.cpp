@@ -128,9 +128,19 @@ TEST_CASE("input_features equals the definitions of the angle and target feature
         target_feature(target);
     return a;
   };
+  // Where the compiler contracts a * b + c * d into an fma (AArch64, or an
+  // x86 build with FMA) the definitions' and the lanes' dot products may
+  // round differently by a few ulp, which acos turns into up to
+  // sqrt(2 x 6e-7) = 1.1e-3 rad where it is steep (a cosine near +-1); the
+  // bound allows for that conditioning. Without contraction (the x86-64
+  // baseline) the dots are the same floats and only the acos differs.
+  const auto conditioned = [](float angle) {
+    constexpr float kDot = 6e-7f;  // 5 ulp of a cosine near 1
+    return 4e-7f + std::min(kDot / std::max(std::abs(std::sin(angle)), 1e-30f), std::sqrt(2.0f * kDot));
+  };
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1, 1);
-  float worst = 0.0f;
+  float worst = 0.0f, worst_conditioned = 0.0f;
   for (int k = 0; k < 2000; ++k) {
     Eigen::Vector3f head(u(rng), u(rng) + 1.5f, u(rng)), f(u(rng), u(rng), u(rng));
     Eigen::Vector3f tip = head + Eigen::Vector3f(u(rng), u(rng), u(rng)), target(2 * u(rng), u(rng), 2 * u(rng));
@@ -141,9 +151,18 @@ TEST_CASE("input_features equals the definitions of the angle and target feature
     const InputFeatures lanes = input_features(head, f, tip, target);
     Eigen::Matrix<float, 15, 1> got;
     got << lanes.angles, lanes.target;
-    worst = std::max(worst, (got - definition(head, f, tip, target)).cwiseAbs().maxCoeff());
+    const Eigen::Matrix<float, 15, 1> want = definition(head, f, tip, target);
+    for (int j = 0; j < 15; ++j) {
+      const float d = std::abs(got(j) - want(j));
+      worst = std::max(worst, d);
+      if (j != 14) worst_conditioned = std::max(worst_conditioned, d / conditioned(want(j)));
+    }
+    CHECK(std::abs(got(14) - want(14)) == 0.0f);  // d: the same norm
   }
+  CHECK(worst_conditioned <= 1.0f);
+#if defined(__x86_64__) && !defined(__FMA__)
   CHECK(worst < 4e-7f);
+#endif
 }
 
 TEST_CASE("target feature is relative to the root, phi from +y, distance capped at 1 m", "[features]") {
