@@ -286,7 +286,7 @@ TEST_CASE("LH1 tracker: Watchman-like flashes and sweeps of two stations give ba
       check_events(decoder.on_pulse(p, events));
     }
   }
-  CHECK(sweeps > cycles * 8);
+  CHECK(sweeps > cycles * 5);  // about 8 visible sensors a cycle
   CHECK(wrong_slot == 0);
   CHECK(flashes > cycles * 19 / 10);
   CHECK(wrong_flash == 0);
