@@ -19,6 +19,23 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 WEIGHTS = os.path.dirname(HERE)
 
 
+OPTIONAL_FLAGS = [('input', 'angle'), ('tip_weight', 0.0), ('smooth_weight', 0.0), ('jerk_weight', 0.0),
+                  ('velocity_weight', 0.0), ('closed_loop_prob', 0.0), ('closed_loop_start', 0),
+                  ('closed_loop_ramp', 0), ('clip_frames', 30), ('long_clips_from', -1),
+                  ('long_clips_after_min', -1.0), ('init', None), ('snapshot_every_min', 0.0)]
+
+
+def exact_args(info):
+    """train.py's arguments that repeat the run epoch for epoch: the epochs done
+    instead of the budget, the switch epoch instead of a switch by minutes."""
+    args = dict(info['args'])
+    if info['stopped_by_budget']:
+        args.update(epochs_hard=max(info['epochs_done'] - args['epochs_easy'], 0), budget_min=1e9)
+    if args.get('long_clips_after_min', -1.0) >= 0 and info.get('switch_epoch') is not None:
+        args.update(long_clips_after_min=-1.0, long_clips_from=info['switch_epoch'])
+    return args
+
+
 def train_command(args):
     flags = ['--takes', args['takes'], '--out', args['out'], '--model', args['model'],
              '--seed', str(args['seed']), '--lr', repr(args['lr']), '--budget-min', repr(args['budget_min']),
@@ -26,6 +43,12 @@ def train_command(args):
              '--easy-pairs', str(args['easy_pairs']), '--hard-pairs', str(args['hard_pairs']),
              '--batch', str(args['batch']), '--threads', str(args['threads']),
              '--optimizer', args.get('optimizer', 'sgd'), '--ema', repr(args.get('ema', 0.0))]
+    # Options added later (issue 16), written only when they are not the default,
+    # so the commands of earlier models read as before.
+    for key, default in OPTIONAL_FLAGS:
+        value = args.get(key, default)
+        if value != default and value is not None:
+            flags += ['--' + key.replace('_', '-'), value if isinstance(value, str) else repr(value)]
     return 'cd weights/training && /usr/bin/python3 train.py ' + ' '.join(flags)
 
 
@@ -40,6 +63,10 @@ def main(argv=None):
     p.add_argument('--weights-dir', default=WEIGHTS)
     p.add_argument('--data-seed', type=int, default=1, help='seed given to generator.py')
     p.add_argument('--data-out', default='../../out/takes', help='folder generator.py wrote the takes to')
+    p.add_argument('--data-flags', default='', help="generator.py's further flags (e.g. --train-heights ...)")
+    p.add_argument('--data-what', default='generated takes of the 170 cm training person (generator.py, '
+                   'TRAINING_STYLE): single-target grids twice, every ordered two-target pair once',
+                   help='what the training takes are, for the provenance')
     a = p.parse_args(argv)
     with open(os.path.join(a.train_out, 'training.json')) as f:
         info = json.load(f)
@@ -55,16 +82,16 @@ def main(argv=None):
          os.path.join(a.weights_dir, 'default_weights_data.hpp')])
     with open(base + '.bin', 'rb') as f:
         digest = hashlib.sha256(f.read()).hexdigest()
-    hard_epochs = info['epochs_done'] - info['args']['epochs_easy']
+    further = train_command(info['args']).split(' --ema ', 1)[1].split(' ', 1)[1:]
     prov = {
         'model': 'deixis-default (right-handed)',
         'made': datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ'),
         'data': {
-            'command': f'cd weights/training && /usr/bin/python3 generator.py --out {a.data_out} --seed {a.data_seed}',
+            'command': (f'cd weights/training && /usr/bin/python3 generator.py --out {a.data_out} --seed {a.data_seed}'
+                        + (' ' + a.data_flags if a.data_flags else '')),
             'seed': a.data_seed,
             'takes': info['takes'],
-            'what': 'generated takes of the 170 cm training person (generator.py, TRAINING_STYLE): '
-                    'single-target grids twice, every ordered two-target pair once',
+            'what': a.data_what,
         },
         'training': {
             'command': train_command(info['args']),
@@ -72,9 +99,7 @@ def main(argv=None):
             'epochs_done': info['epochs_done'],
             'epochs_easy': info['args']['epochs_easy'],
             'stopped_by_budget': info['stopped_by_budget'],
-            'reproduce_exactly': (train_command(dict(info['args'], epochs_hard=max(hard_epochs, 0),
-                                                     budget_min=1e9))
-                                  if info['stopped_by_budget'] else train_command(info['args'])),
+            'reproduce_exactly': train_command(exact_args(info)),
             'train_seconds': info['train_seconds'],
             'final_losses': info['final_losses'],
             'recipe': 'paper section 4.3: curriculum, L1 over 10 teacher-forced output frames, '
@@ -84,7 +109,9 @@ def main(argv=None):
                           '(1e-3 does not converge within the time budget; see weights/README.md)'
                           + (f"; the shipped weights are the exponential moving average (decay "
                              f"{info['args']['ema']:g} per batch) of the SGD iterates"
-                             if info['args'].get('ema', 0) > 0 else '')),
+                             if info['args'].get('ema', 0) > 0 else '')
+                          + (f"; further options, off in the paper's recipe: {' '.join(further)} "
+                             '(weights/training/notes/issue16.md)' if further else '')),
             'torch': info['torch'],
             'threads': info['args']['threads'],
         },
@@ -98,8 +125,8 @@ def main(argv=None):
     if info.get('snapshot_of'):
         prov['training']['chosen'] = (
             f"checkpoint after epoch {info['epochs_done']} ({info['train_seconds'] / 60:.1f} min) of the run "
-            f"above (budget {info['args']['budget_min']:g} min), chosen on validation takes of the training "
-            "person (generator.py --seed 2), score HE/3 + VE/4 + PE/6; never on the test people. "
+            f"above (budget {info['args']['budget_min']:g} min), chosen on validation takes (generator.py "
+            "--seed 2, choose.py), score HE/3 + VE/4 + PE/6; never on the test people. "
             + info.get('note', ''))
         prov['training']['stopped_by_budget'] = False
     tmp = base + '.provenance.json.tmp'

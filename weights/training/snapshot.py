@@ -41,7 +41,8 @@ def main(argv=None):
                'epochs_done': st['epoch'], 'stopped_by_budget': True,
                'train_seconds': round(st['elapsed'], 1),
                'final_losses': {k: last[k] for k in ('rec', 'gen', 'dis')},
-               'torch': torch.__version__, 'takes': count_takes(args['takes']), 'snapshot_of': a.checkpoint, 'note': a.note}
+               'torch': torch.__version__, 'takes': count_takes(args['takes']), 'snapshot_of': a.checkpoint, 'note': a.note,
+               'switch_epoch': st.get('switch_epoch')}
     with open(os.path.join(a.out, 'training.json'), 'w') as f:
         json.dump(summary, f, indent=2)
     print(f"{a.out}: epoch {st['epoch']}, {st['elapsed'] / 60:.1f} min, rec {last['rec']:.4f}")

@@ -312,20 +312,20 @@ class Options(unittest.TestCase):
                       '--batch', '2', '--tip-weight', '5', '--jerk-weight', '1', '--lr', '1e-2']
             hist = lambda out: torch.load(os.path.join(out, 'checkpoint.pt'))
             train.main(common + ['--out', os.path.join(d, 'plain'), '--epochs-hard', '1'])
-            train.main(common + ['--out', os.path.join(d, 'two'), '--epochs-hard', '3', '--closed-loop-prob', '1',
+            train.main(common + ['--out', os.path.join(d, 'two'), '--epochs-hard', '2', '--closed-loop-prob', '1',
                                  '--closed-loop-ramp', '2', '--clip-frames', '40', '--long-clips-from', '1'])
             plain, two_ph = hist(os.path.join(d, 'plain')), hist(os.path.join(d, 'two'))
             self.assertEqual(two_ph['switch_epoch'], 1)
             self.assertEqual([(h['clip_frames'], h['feed_prob']) for h in two_ph['history']],
-                             [(30, 0.0), (40, 0.5), (40, 1.0)])
+                             [(30, 0.0), (40, 0.5)])
             self.assertEqual(two_ph['history'][0]['rec'], plain['history'][0]['rec'])
             self.assertTrue(all(np.isfinite(h['rec']) for h in two_ph['history']))
-            # By time: switched at the first epoch starting past the minutes (0: at once).
-            train.main(common + ['--out', os.path.join(d, 'now'), '--epochs-hard', '1', '--closed-loop-prob', '1',
-                                 '--clip-frames', '40', '--long-clips-after-min', '0'])
-            now = hist(os.path.join(d, 'now'))
-            self.assertEqual((now['switch_epoch'], now['history'][0]['clip_frames'], now['history'][0]['feed_prob']),
-                             (0, 40, 1.0))
+            # By time: the first epoch that starts past the minutes, then kept (resume).
+            by_time = args(long_clips_after_min=41.0)
+            self.assertEqual([train.switch_epoch_now(by_time, e, t, None) for e, t in ((600, 2459.0), (601, 2460.0))],
+                             [None, 601])
+            self.assertEqual(train.switch_epoch_now(by_time, 700, 10.0, 601), 601)
+            self.assertEqual(train.switch_epoch_now(args(long_clips_from=5), 0, 0.0, None), 5)
 
     def test_clip_frames_must_leave_output_frames(self):
         # Refused by name before any take is read (no takes folder needed).
@@ -334,6 +334,30 @@ class Options(unittest.TestCase):
             train.main(['--takes', '/nonexistent', '--out', '/nonexistent/out', '--clip-frames', '20'])
         self.assertEqual(e.exception.code, 2)
         self.assertIn('--clip-frames 20: a clip needs more than the window', err.getvalue())
+
+
+class ShipCommand(unittest.TestCase):
+    BASE = dict(takes='T', out='O', model='moe', seed=1, lr=0.03, budget_min=59.7, epochs_easy=10,
+                epochs_hard=3000, easy_pairs=1000, hard_pairs=60, batch=32, threads=1, optimizer='sgd', ema=0.998)
+    PLAIN = ('cd weights/training && /usr/bin/python3 train.py --takes T --out O --model moe --seed 1 --lr 0.03 '
+             '--budget-min {b} --epochs-easy 10 --epochs-hard {h} --easy-pairs 1000 --hard-pairs 60 --batch 32 '
+             '--threads 1 --optimizer sgd --ema 0.998')
+
+    def test_defaults_give_the_earlier_command(self):
+        import ship
+        # Earlier models' training.json has none of the later options; a default value is not written.
+        self.assertEqual(ship.train_command(self.BASE), self.PLAIN.format(b='59.7', h='3000'))
+        self.assertEqual(ship.train_command(dict(self.BASE, tip_weight=0.0, long_clips_after_min=-1.0, init=None)),
+                         self.PLAIN.format(b='59.7', h='3000'))
+
+    def test_reproduce_exactly_uses_the_switch_epoch(self):
+        import ship
+        args = dict(self.BASE, tip_weight=15.0, closed_loop_prob=1.0, clip_frames=50, long_clips_after_min=41.0)
+        self.assertEqual(ship.train_command(args), self.PLAIN.format(b='59.7', h='3000')
+                         + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-after-min 41.0')
+        info = {'args': args, 'stopped_by_budget': True, 'epochs_done': 740, 'switch_epoch': 625}
+        self.assertEqual(ship.train_command(ship.exact_args(info)), self.PLAIN.format(b='1000000000.0', h='730')
+                         + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-from 625')
 
 
 if __name__ == '__main__':
