@@ -360,5 +360,19 @@ class ShipCommand(unittest.TestCase):
                          + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-from 625')
 
 
+class TouchDepth(unittest.TestCase):
+    def test_depth_split(self):
+        import touch_depth
+        head, target = np.array([0.0, 0.0, 0.0]), np.array([0.0, -0.3, 0.4])   # ray 0.5 m long
+        ray = target / 0.5
+        side = np.array([1.0, 0.0, 0.0])
+        along, across = touch_depth.depth_split(target + 0.02 * ray + 0.01 * side, head, target)
+        self.assertAlmostEqual(along, 0.02, places=12)
+        self.assertAlmostEqual(across, 0.01, places=12)
+        along, across = touch_depth.depth_split(target - 0.03 * ray, head, target)   # short of the target
+        self.assertAlmostEqual(along, -0.03, places=12)
+        self.assertAlmostEqual(across, 0.0, places=12)
+
+
 if __name__ == '__main__':
     unittest.main()
