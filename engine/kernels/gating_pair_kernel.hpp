@@ -8,7 +8,8 @@
 // load); a unit's value is spread over its own half by one permute. Every
 // lane computes what gru_gates / gru_update compute for its window, in the
 // same order (bias, input columns, hidden columns; the same activations), so
-// the gates and kept states are the same floats as the 8-lane steps'.
+// the states are the same floats as the 8-lane steps'; the gates differ from
+// softmax6's only by the order their sum is added in (softmax6_pair).
 #include "gru_kernel.hpp"
 #include "../simd/vec_math.hpp"
 

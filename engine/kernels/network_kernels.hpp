@@ -3,7 +3,8 @@
 // in this translation unit's instruction set, and its NetworkKernels table.
 // Same stages and order as the plain ../model.hpp:
 //   gate:    2-layer GRU (3 -> 6) over each window's target features, from a
-//            zero state, softmax per frame (eq. 1);
+//            zero state (or, after a switch, from the states kept at the
+//            first changed frame: GateArgs), softmax per frame (eq. 1);
 //   forward: z_t = AngleNet(user frame t) + AngleNet(avatar frame t) from the
 //            kept first-layer products (eq. 2), c = the 2-layer recurrent
 //            GRU over z (eq. 3), y = MotionNet([c, scale]) with the avatar's
@@ -76,7 +77,8 @@ inline void gate_windows(const PackedNetwork& net, const float* const (&windows)
 
 #if DEIXIS_SIMD_MAX_LANES >= 16
 /// gate_windows for Q avatars with both windows of an avatar in one
-/// register (gating_pair_kernel.hpp): the same floats, half the instructions.
+/// register (gating_pair_kernel.hpp): the same states, about half the
+/// instructions.
 template <int Q>
 inline void gate_avatar_pairs(const PackedNetwork& net, const GateArgs* const (&a)[Q], int first) {
   const float* wa[Q];
