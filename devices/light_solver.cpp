@@ -14,11 +14,8 @@ namespace {
 
 using Jet = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
 
-double wrap(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a < -kPi) a += 2.0 * kPi;
-  return a;
-}
+// Into [-pi, pi] in constant time (a loop would spin for ages on a huge finite angle).
+double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
 
 template <typename T>
 T model_angle(LighthouseModelKind kind, const SweepCalibration& cal, int plane, const Eigen::Matrix<T, 3, 1>& p) {
@@ -314,7 +311,7 @@ bool LightPoseSolver::solve(const LightMeasurement* m, std::size_t count, const 
     const LightMeasurement& x = m[i];
     // Invalid entries are a caller's bug or hostile input: refuse the batch rather than guess.
     if (x.station < 0 || x.station >= station_count_ || x.sensor < 0 || x.sensor >= sensor_count_ ||
-        (x.plane != 0 && x.plane != 1) || !std::isfinite(x.angle) || !std::isfinite(x.other_angle) ||
+        (x.plane != 0 && x.plane != 1) || !(std::fabs(x.angle) <= 2.0 * kPi) || !(std::fabs(x.other_angle) <= 2.0 * kPi) ||
         !stations_[static_cast<std::size_t>(x.station)].usable)
       return false;
   }

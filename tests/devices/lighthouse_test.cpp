@@ -548,6 +548,14 @@ TEST_CASE("Solver: invalid measurements are refused, not used") {
   m[4].sensor = 1;
   m[5].station = 3;
   CHECK_FALSE(solver.solve(m.data(), m.size(), nullptr, sol));
+  // A finite angle no decoder gives (beyond a turn) is refused too, at once
+  // (wrapping 1e15 rad by turns took minutes).
+  m[5].station = 0;
+  m[6].angle = 1.8e15;
+  CHECK_FALSE(solver.solve(m.data(), m.size(), nullptr, sol));
+  m[6].angle = 0.1;
+  m[7].other_angle = -7.0;
+  CHECK_FALSE(solver.solve(m.data(), m.size(), nullptr, sol));
 }
 
 TEST_CASE("Filter: the gyro carries the orientation between light poses; light pulls it back; coasting ends") {
