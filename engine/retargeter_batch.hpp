@@ -110,6 +110,48 @@ class RetargeterBatch {
     }
   }
 
+  /// A Retargeter owned elsewhere (one per Avatar of the pipeline) and its
+  /// input for one frame, for step_together().
+  struct Step {
+    Retargeter* retargeter = nullptr;
+    TrackingSample_world user;
+    Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();
+    Eigen::Vector3f avatar_target_world = Eigen::Vector3f::Zero();
+    StepStatus status = StepStatus::ok;  ///< written by step_together
+  };
+
+  /// One frame for `count` Retargeters that are not in a batch, through the
+  /// same batched kernel calls as step(): each output equals its own
+  /// Retargeter::step's to float rounding. The Retargeters must be distinct
+  /// and share one model. No allocation, no lock, nothing thrown.
+  static void step_together(Step* steps, int count) noexcept {
+    int k = 0;
+    while (k < count) {
+      GateArgs gate_args[kChunk];
+      ForwardArgs forward_args[kChunk];
+      Retargeter* in_step[kChunk];
+      int stepping = 0, gating = 0;
+      const ModelWeights* model = nullptr;
+      for (; k < count && stepping < kChunk; ++k) {
+        Step& s = steps[k];
+        Retargeter& r = *s.retargeter;
+        const ModelWeights* own = r.model_.get();
+        if (model != nullptr && own != model) break;  // another model: in the next chunk
+        s.status = r.begin_step(s.user, s.user_target_world, s.avatar_target_world);
+        if (s.status != StepStatus::ok) continue;
+        model = own;
+        if (r.gate_pending_) gate_args[gating++] = r.gate_args();
+        forward_args[stepping] = r.forward_args();
+        in_step[stepping++] = &r;
+      }
+      if (stepping == 0) continue;
+      const NetworkKernels& kern = *in_step[0]->kernels_;
+      if (gating > 0) kern.gate(model->packed, gate_args, gating);
+      kern.forward(model->packed, forward_args, stepping);
+      for (int j = 0; j < stepping; ++j) in_step[j]->finish_step();
+    }
+  }
+
   /// The last step's result for one avatar (rejected_invalid_setup for an id
   /// not in the batch).
   StepStatus status(AvatarId id) const noexcept {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "../engine/retargeter.hpp"
+#include "../engine/retargeter_batch.hpp"
 #include "../features/root_frame.hpp"
 #include "../ik/default_skeleton.hpp"
 #include "../ik/solver.hpp"
@@ -147,9 +148,9 @@ struct Avatar::Impl {
     if (settings.calibrate_user_root) root_calibrated = false;
   }
 
-  /// Runs network frame `k` from the resampled sources; false if it could not.
-  AvatarStatus run_frame(std::uint64_t k, bool held, const Eigen::Vector3f& user_target,
-                         const Eigen::Vector3f& avatar_target) noexcept {
+  /// The user's tracking at network frame k, resampled from the sources
+  /// (the first frame calibrates the user's root when asked to).
+  TrackingSample_world prepare_frame(std::uint64_t k) noexcept {
     const double t = frame_time(k);
     const Pose h = head.sample(t), w = wrist.sample(t), f = tip.sample(t);
     if (!root_calibrated) {
@@ -163,14 +164,20 @@ struct Avatar::Impl {
     user.hand_position = w.position;
     user.hand_rotation = w.rotation;
     user.fingertip_position = f.position;
-    if (retargeter.step(user, user_target, avatar_target) != StepStatus::ok) return AvatarStatus::rejected_non_finite;
+    return user;
+  }
 
+  /// Network frame k after the network ran (its status `network`): the
+  /// frame's record and its IK.
+  AvatarStatus finish_frame(std::uint64_t k, bool held, const TrackingSample_world& user,
+                            StepStatus network) noexcept {
+    if (network != StepStatus::ok) return AvatarStatus::rejected_non_finite;
     const int slot = (newest + 1) % kFrameHistory;
     NetworkFrame& out = frames[static_cast<std::size_t>(slot)];
     const NetworkFrame* previous = frame_count > 0 ? &frame(0) : nullptr;
     out.serial = ++serial;
     out.index = k;
-    out.time_s = t;
+    out.time_s = frame_time(k);
     out.user = user;
     out.effectors = retargeter.effectors();
     out.source_held = held;
@@ -185,7 +192,26 @@ struct Avatar::Impl {
     frame_count = std::min(frame_count + 1, kFrameHistory);
     return out.ik_ok ? (held ? AvatarStatus::source_held : AvatarStatus::ok) : AvatarStatus::ik_failed;
   }
+
+  // step() in pieces, so that step_avatars() can run many avatars' network
+  // frames in one batched call.
+
+  /// The call's samples and targets (model convention into *_model); false
+  /// when no network frame can run in this call.
+  bool take_input(const TrackingInput& in, const Eigen::Vector3f& user_target_world,
+                  const Eigen::Vector3f& avatar_target_world, AvatarStatus& worst, Eigen::Vector3f& user_target_model,
+                  Eigen::Vector3f& avatar_target_model) noexcept;
+  /// Whether network frame next_index is due (every source has a sample at
+  /// or after it, or is held); after kMaxFramesPerStep frames in one call, a
+  /// gap: the grid restarts near the newest samples, once. `run` and
+  /// `restarted` carry the call's count between frames.
+  bool frame_due(int& run, bool& restarted, bool& held) noexcept;
 };
+
+void note_status(AvatarStatus& worst, AvatarStatus s) noexcept {
+  if (s != AvatarStatus::ok && (worst == AvatarStatus::ok || worst == AvatarStatus::source_held)) worst = s;
+}
+
 
 Avatar::Avatar(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
 Avatar::~Avatar() = default;
@@ -241,77 +267,140 @@ Result<std::unique_ptr<Avatar>> Avatar::create(std::shared_ptr<const ModelWeight
   return r;
 }
 
-AvatarStatus Avatar::step(const TrackingInput& in, const Eigen::Vector3f& user_target_world,
-                          const Eigen::Vector3f& avatar_target_world) noexcept {
-  Impl& m = *impl_;
-  const Convention c = m.settings.convention;
-  AvatarStatus worst = AvatarStatus::ok;
-  const auto note = [&](AvatarStatus s) {
-    if (s != AvatarStatus::ok && (worst == AvatarStatus::ok || worst == AvatarStatus::source_held)) worst = s;
-  };
+bool Avatar::Impl::take_input(const TrackingInput& in, const Eigen::Vector3f& user_target_world,
+                              const Eigen::Vector3f& avatar_target_world, AvatarStatus& worst,
+                              Eigen::Vector3f& user_target_model, Eigen::Vector3f& avatar_target_model) noexcept {
+  const Convention c = settings.convention;
   const auto take = [&](bool has, double t, const Pose& p_caller, SampleRing& ring) {
     if (!has) return;
-    if (!std::isfinite(t) || (!ring.empty() && !(t > ring.newest().t))) return note(AvatarStatus::rejected_time);
-    if (!p_caller.all_finite()) return note(AvatarStatus::rejected_non_finite);
-    if (!unit_quaternion(p_caller.rotation)) return note(AvatarStatus::rejected_bad_input);
+    if (!std::isfinite(t) || (!ring.empty() && !(t > ring.newest().t))) return note_status(worst, AvatarStatus::rejected_time);
+    if (!p_caller.all_finite()) return note_status(worst, AvatarStatus::rejected_non_finite);
+    if (!unit_quaternion(p_caller.rotation)) return note_status(worst, AvatarStatus::rejected_bad_input);
     Pose p = pose_to_model(p_caller, c);
     p.rotation.normalize();
     if (c == Convention::model) p.rotation = p_caller.rotation;  // bit for bit with the engine called directly
     ring.push(t, p);
   };
-  take(in.has_head, in.head_time_s, in.head_world, m.head);
-  take(in.has_wrist, in.wrist_time_s, in.wrist_world, m.wrist);
-  Pose tip;
-  tip.position = in.fingertip_world;
-  take(in.has_fingertip, in.fingertip_time_s, tip, m.tip);
+  take(in.has_head, in.head_time_s, in.head_world, head);
+  take(in.has_wrist, in.wrist_time_s, in.wrist_world, wrist);
+  Pose fingertip;
+  fingertip.position = in.fingertip_world;
+  take(in.has_fingertip, in.fingertip_time_s, fingertip, tip);
 
   if (!user_target_world.allFinite() || !avatar_target_world.allFinite()) {
-    note(AvatarStatus::rejected_non_finite);
-    return worst;
+    note_status(worst, AvatarStatus::rejected_non_finite);
+    return false;
   }
-  const Eigen::Vector3f user_target = point_to_model(user_target_world, c);
-  const Eigen::Vector3f avatar_target = point_to_model(avatar_target_world, c);
+  user_target_model = point_to_model(user_target_world, c);
+  avatar_target_model = point_to_model(avatar_target_world, c);
 
-  if (m.head.empty() || m.wrist.empty() || m.tip.empty()) return worst;
-  if (!m.grid_started) {
-    m.t0 = std::max({m.head.oldest().t, m.wrist.oldest().t, m.tip.oldest().t});
-    m.grid_started = true;
-    m.next_index = 0;
+  if (head.empty() || wrist.empty() || tip.empty()) return false;
+  if (!grid_started) {
+    t0 = std::max({head.oldest().t, wrist.oldest().t, tip.oldest().t});
+    grid_started = true;
+    next_index = 0;
   }
-  const double newest_all = std::max({m.head.newest().t, m.wrist.newest().t, m.tip.newest().t});
-  bool restarted = false;
-  for (int run = 0;; ++run) {
-    const double t = m.frame_time(m.next_index);
-    const SampleRing* rings[3] = {&m.head, &m.wrist, &m.tip};
-    bool due = true, any_ready = false, held = false;
+  return true;
+}
+
+bool Avatar::Impl::frame_due(int& run, bool& restarted, bool& held) noexcept {
+  const double newest_all = std::max({head.newest().t, wrist.newest().t, tip.newest().t});
+  for (;;) {
+    const double t = frame_time(next_index);
+    const SampleRing* rings[3] = {&head, &wrist, &tip};
+    bool due = true, any_ready = false;
+    held = false;
     for (const SampleRing* ring : rings) {
       const double last = ring->newest().t;
       if (last >= t - kSnapSeconds) {
         any_ready = true;
-      } else if (newest_all - last >= m.settings.max_source_lag_s) {
+      } else if (newest_all - last >= settings.max_source_lag_s) {
         held = true;
       } else {
         due = false;
       }
     }
-    if (!due || !any_ready) break;
-    if (run == kMaxFramesPerStep) {
-      if (restarted) break;
-      // A gap: restart the grid near the newest samples, with fresh windows.
-      restarted = true;
-      const double common = std::min({m.head.newest().t, m.wrist.newest().t, m.tip.newest().t});
-      m.t0 = std::max(common, newest_all - 2.0 / m.settings.network_rate_hz);
-      m.next_index = 0;
-      m.frame_count = 0;
-      m.newest = -1;
-      m.retargeter.reset();
-      run = 0;
-      continue;
-    }
-    note(m.run_frame(m.next_index, held, user_target, avatar_target));
+    if (!due || !any_ready) return false;
+    if (run < kMaxFramesPerStep) return true;
+    if (restarted) return false;
+    // A gap: restart the grid near the newest samples, with fresh windows.
+    restarted = true;
+    const double common = std::min({head.newest().t, wrist.newest().t, tip.newest().t});
+    t0 = std::max(common, newest_all - 2.0 / settings.network_rate_hz);
+    next_index = 0;
+    frame_count = 0;
+    newest = -1;
+    retargeter.reset();
+    run = 1;  // the restart counts as one of the call's frames, as it always has
+  }
+}
+
+AvatarStatus Avatar::step(const TrackingInput& in, const Eigen::Vector3f& user_target_world,
+                          const Eigen::Vector3f& avatar_target_world) noexcept {
+  Impl& m = *impl_;
+  AvatarStatus worst = AvatarStatus::ok;
+  Eigen::Vector3f user_target, avatar_target;
+  if (!m.take_input(in, user_target_world, avatar_target_world, worst, user_target, avatar_target)) return worst;
+  int run = 0;
+  bool restarted = false, held = false;
+  while (m.frame_due(run, restarted, held)) {
+    const TrackingSample_world user = m.prepare_frame(m.next_index);
+    const StepStatus network = m.retargeter.step(user, user_target, avatar_target);
+    note_status(worst, m.finish_frame(m.next_index, held, user, network));
     ++m.next_index;
+    ++run;
   }
   return worst;
+}
+
+void step_avatars(Avatar* const* avatars, const TrackingInput* inputs, const Eigen::Vector3f* user_targets_world,
+                  const Eigen::Vector3f* avatar_targets_world, AvatarStatus* statuses, int count) noexcept {
+  // In groups of kGroup avatars (the loop state on the stack), frame by
+  // frame: every avatar with a frame due prepares it, the network runs them
+  // all in one batched call, each finishes its frame (IK); until none is due.
+  constexpr int kGroup = 64;
+  for (int g0 = 0; g0 < count; g0 += kGroup) {
+    const int n = std::min(kGroup, count - g0);
+    Eigen::Vector3f user_target[kGroup], avatar_target[kGroup];
+    bool active[kGroup], restarted[kGroup], held[kGroup];
+    int run[kGroup];
+    for (int j = 0; j < n; ++j) {
+      Avatar::Impl& m = avatars[g0 + j]->impl();
+      statuses[g0 + j] = AvatarStatus::ok;
+      active[j] = m.take_input(inputs[g0 + j], user_targets_world[g0 + j], avatar_targets_world[g0 + j],
+                               statuses[g0 + j], user_target[j], avatar_target[j]);
+      run[j] = 0;
+      restarted[j] = false;
+    }
+    RetargeterBatch::Step steps[kGroup];
+    int who[kGroup];
+    for (;;) {
+      int stepping = 0;
+      for (int j = 0; j < n; ++j) {
+        if (!active[j]) continue;
+        Avatar::Impl& m = avatars[g0 + j]->impl();
+        if (!m.frame_due(run[j], restarted[j], held[j])) {
+          active[j] = false;
+          continue;
+        }
+        RetargeterBatch::Step& s = steps[stepping];
+        s.retargeter = &m.retargeter;
+        s.user = m.prepare_frame(m.next_index);
+        s.user_target_world = user_target[j];
+        s.avatar_target_world = avatar_target[j];
+        who[stepping++] = j;
+      }
+      if (stepping == 0) break;
+      RetargeterBatch::step_together(steps, stepping);
+      for (int i = 0; i < stepping; ++i) {
+        const int j = who[i];
+        Avatar::Impl& m = avatars[g0 + j]->impl();
+        note_status(statuses[g0 + j], m.finish_frame(m.next_index, held[j], steps[i].user, steps[i].status));
+        ++m.next_index;
+        ++run[j];
+      }
+    }
+  }
 }
 
 AvatarStatus Avatar::pose_at(double t, AvatarPose& out) const noexcept {

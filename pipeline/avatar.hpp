@@ -172,9 +172,24 @@ class Avatar {
   struct Impl;
 
  private:
+  friend void step_avatars(Avatar* const* avatars, const TrackingInput* inputs,
+                           const Eigen::Vector3f* user_targets_world, const Eigen::Vector3f* avatar_targets_world,
+                           AvatarStatus* statuses, int count) noexcept;
   explicit Avatar(std::unique_ptr<Impl> impl) noexcept;
+  Impl& impl() noexcept { return *impl_; }
   std::unique_ptr<Impl> impl_;
 };
+
+/// Avatar::step for `count` distinct avatars at once (a scene with many
+/// remote people, a server): each takes its own input and targets, and
+/// their network frames run together, one batched kernel call per frame
+/// (engine/retargeter_batch.hpp), each avatar's IK after it. Each avatar
+/// ends as its own step() would leave it, to float rounding (the batched
+/// sums run in another order); statuses[i] is avatar i's worst status.
+/// Avatars with another model than the first of a batch run in a batch of
+/// their own. No allocation, no lock, nothing thrown.
+void step_avatars(Avatar* const* avatars, const TrackingInput* inputs, const Eigen::Vector3f* user_targets_world,
+                  const Eigen::Vector3f* avatar_targets_world, AvatarStatus* statuses, int count) noexcept;
 
 /// The built-in model (trained by the project), decoded once per process
 /// and shared. Never null.

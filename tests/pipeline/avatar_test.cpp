@@ -352,6 +352,94 @@ TEST_CASE("Avatar::step and pose_at allocate nothing and lock nothing", "[pipeli
   CHECK(testing::g_locks - l0 == 0);
 }
 
+TEST_CASE("step_avatars runs many avatars' network frames together and leaves each as its own step() would",
+          "[pipeline][realtime]") {
+  // Five avatars of different sizes, rooms and solvers, each at its own
+  // offset in the demo session; one fed at 90 Hz (some calls have no frame
+  // due), one whose stream pauses for a second (a gap: its grid restarts),
+  // one given a NaN target once. Reference: five lone Avatars fed the same.
+  const auto& rows = demo_session();
+  constexpr int kAvatars = 5;
+  std::vector<std::unique_ptr<Avatar>> alone, together;
+  for (int j = 0; j < kAvatars; ++j) {
+    AvatarSettings s;
+    s.avatar_height_m = 1.45f + 0.12f * static_cast<float>(j);
+    s.avatar_root.position = Eigen::Vector3f(0.4f * static_cast<float>(j), 0.0f, -1.0f);
+    s.avatar_root.yaw_deg = 35.0f * static_cast<float>(j);
+    s.ik_solver = j % 2 == 0 ? IkSolver::ccd : IkSolver::fabrik;
+    alone.push_back(make_avatar(s));
+    together.push_back(make_avatar(s));
+  }
+  const int calls = 3 * static_cast<int>(rows.size()) / 2;
+  Avatar* group[kAvatars];
+  for (int j = 0; j < kAvatars; ++j) group[j] = together[static_cast<std::size_t>(j)].get();
+  TrackingInput inputs[kAvatars];
+  Eigen::Vector3f user_targets[kAvatars], avatar_targets[kAvatars];
+  AvatarStatus statuses[kAvatars];
+  float worst = 0.0f, worst_joint = 0.0f;
+  int frames = 0, gaps_checked = 0;
+  std::uint64_t serial[kAvatars] = {};
+  for (int c = 0; c < calls; ++c) {
+    for (int j = 0; j < kAvatars; ++j) {
+      const bool at90 = j == 1;
+      const int k = at90 ? c / 3 : c;
+      const std::size_t row = static_cast<std::size_t>((k + 37 * j) % static_cast<int>(rows.size()));
+      double t = at90 ? c / 90.0 : k / 30.0;
+      if (j == 2 && c >= 100) t += 1.0;  // a one-second pause in this avatar's stream
+      inputs[j] = at90 && c % 3 != 0 ? TrackingInput{} : row_input(rows[row], t);
+      if (at90 && c % 3 != 0) {  // a wrist sample alone, between the frames
+        inputs[j].has_wrist = true;
+        inputs[j].wrist_time_s = t;
+        inputs[j].wrist_world = Pose{rows[row].user.hand_position, rows[row].user.hand_rotation};
+      }
+      if (j == 2 && c > 100 && c < 130) inputs[j] = TrackingInput{};  // ... nothing during it
+      user_targets[j] = rows[row].user_target_world;
+      avatar_targets[j] = rows[row].avatar_target_world;
+      if (j == 3 && c == 200) user_targets[j].x() = std::nanf("");
+    }
+    AvatarStatus lone[kAvatars];
+    for (int j = 0; j < kAvatars; ++j)
+      lone[j] = alone[static_cast<std::size_t>(j)]->step(inputs[j], user_targets[j], avatar_targets[j]);
+    testing::g_counting = true;
+    const long a0 = testing::g_allocations, l0 = testing::g_locks;
+    step_avatars(group, inputs, user_targets, avatar_targets, statuses, kAvatars);
+    testing::g_counting = false;
+    REQUIRE(testing::g_allocations == a0);
+    REQUIRE(testing::g_locks == l0);
+    for (int j = 0; j < kAvatars; ++j) {
+      const Avatar& a = *alone[static_cast<std::size_t>(j)];
+      const Avatar& b = *together[static_cast<std::size_t>(j)];
+      REQUIRE(lone[j] == statuses[j]);
+      REQUIRE(a.network_frames() == b.network_frames());
+      if (a.network_frames() == 0 || b.latest_frame().serial == serial[j]) continue;
+      serial[j] = b.latest_frame().serial;
+      ++frames;
+      const NetworkFrame& fa = a.latest_frame();
+      const NetworkFrame& fb = b.latest_frame();
+      REQUIRE(fa.time_s == fb.time_s);
+      worst = std::max({worst, (fa.effectors.fingertip_position_world - fb.effectors.fingertip_position_world).norm(),
+                        (fa.effectors.hand_position_world - fb.effectors.hand_position_world).norm(),
+                        (fa.effectors.head_position_world - fb.effectors.head_position_world).norm()});
+      for (int joint = 0; joint < a.joint_count(); ++joint) {
+        const auto ja = static_cast<std::size_t>(joint);
+        worst_joint = std::max(worst_joint, (fa.pose.position_world[ja] - fb.pose.position_world[ja]).norm());
+      }
+      if (j == 2 && c == 131) ++gaps_checked;
+    }
+  }
+  std::printf("step_avatars against lone Avatars: %d network frames, worst effector difference %.2g m, joint %.2g m\n",
+              frames, static_cast<double>(worst), static_cast<double>(worst_joint));
+  CHECK(frames > 4 * static_cast<int>(rows.size()));
+  CHECK(gaps_checked == 1);
+  // The network's outputs differ by float rounding (batched sums in another
+  // order), which the autoregressive avatar window carries on over hundreds
+  // of frames: 0.11 mm measured (the engine's own batch test allows 0.1 mm
+  // on a shorter session). The IK stops within 0.2 mm of its targets, and the
+  // elbow, which no effector fixes, then lands up to 2.2 mm apart (measured).
+  CHECK(worst < 3e-4f);
+  CHECK(worst_joint < 5e-3f);
+}
+
 TEST_CASE("hostile input is refused and leaves the avatar as it was", "[pipeline]") {
   const auto& rows = demo_session();
   auto avatar = make_avatar(AvatarSettings{});
