@@ -153,6 +153,22 @@ DEIXIS_API deixis_status deixis_avatar_step_frame(deixis_avatar* avatar, double 
                                                   const float wrist_pose[7], const float fingertip[3],
                                                   const float user_target[3], const float avatar_target[3]);
 
+/* deixis_avatar_step for `count` distinct avatars in one call (a scene of
+ * many remote people, a server): their network frames run together, one
+ * batched kernel call per frame for all of them, each avatar's IK after it.
+ * Avatar i takes trackings[i], user_targets[3 i .. 3 i + 2] and
+ * avatar_targets[3 i .. 3 i + 2], and ends as deixis_avatar_step would leave
+ * it, to float rounding (the network's batched sums add in another order);
+ * statuses[i] (NULL: not wanted) gets what deixis_avatar_step would have
+ * returned for it, and deixis_last_error() the message of the last avatar
+ * that failed ("" if none did). The call itself returns DEIXIS_OK, or an error for a bad
+ * argument (a NULL array, a count below 0, a dead handle, an avatar listed
+ * twice, a wrong struct_size), naming its index; then no avatar was
+ * stepped. */
+DEIXIS_API deixis_status deixis_avatars_step(deixis_avatar* const* avatars, const deixis_tracking* trackings,
+                                             const float* user_targets, const float* avatar_targets, int32_t count,
+                                             deixis_status* statuses);
+
 /* The avatar at display_time_s: interpolated between the two network frames
  * around it, the newest held beyond it. Joint arrays are optional (NULL);
  * given, they hold joint_capacity joints (at least deixis_avatar_joint_count):

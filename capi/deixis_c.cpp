@@ -224,6 +224,22 @@ deixis_status deixis_avatar_reset(deixis_avatar* avatar) {
   return ok();
 }
 
+namespace {
+deixis::TrackingInput tracking_input(const deixis_tracking& t) {
+  deixis::TrackingInput in;
+  in.has_head = t.has_head != 0;
+  in.head_time_s = t.head_time_s;
+  in.head_world = deixis::Pose{vec3(t.head_position), quat(t.head_rotation)};
+  in.has_wrist = t.has_wrist != 0;
+  in.wrist_time_s = t.wrist_time_s;
+  in.wrist_world = deixis::Pose{vec3(t.wrist_position), quat(t.wrist_rotation)};
+  in.has_fingertip = t.has_fingertip != 0;
+  in.fingertip_time_s = t.fingertip_time_s;
+  in.fingertip_world = vec3(t.fingertip_position);
+  return in;
+}
+}  // namespace
+
 deixis_status deixis_avatar_step(deixis_avatar* avatar, const deixis_tracking* t, const float user_target[3],
                                  const float avatar_target[3]) {
   DEIXIS_CHECK_AVATAR(avatar, "deixis_avatar_step")
@@ -232,17 +248,58 @@ deixis_status deixis_avatar_step(deixis_avatar* avatar, const deixis_tracking* t
   if (t->struct_size != sizeof(deixis_tracking))
     return fail(DEIXIS_ERROR_STRUCT_SIZE, "deixis_avatar_step: tracking.struct_size is %u, this library's is %u",
                 static_cast<unsigned>(t->struct_size), static_cast<unsigned>(sizeof(deixis_tracking)));
-  deixis::TrackingInput in;
-  in.has_head = t->has_head != 0;
-  in.head_time_s = t->head_time_s;
-  in.head_world = deixis::Pose{vec3(t->head_position), quat(t->head_rotation)};
-  in.has_wrist = t->has_wrist != 0;
-  in.wrist_time_s = t->wrist_time_s;
-  in.wrist_world = deixis::Pose{vec3(t->wrist_position), quat(t->wrist_rotation)};
-  in.has_fingertip = t->has_fingertip != 0;
-  in.fingertip_time_s = t->fingertip_time_s;
-  in.fingertip_world = vec3(t->fingertip_position);
-  return from_status(avatar->avatar->step(in, vec3(user_target), vec3(avatar_target)), "deixis_avatar_step");
+  return from_status(avatar->avatar->step(tracking_input(*t), vec3(user_target), vec3(avatar_target)),
+                     "deixis_avatar_step");
+}
+
+deixis_status deixis_avatars_step(deixis_avatar* const* avatars, const deixis_tracking* trackings,
+                                  const float* user_targets, const float* avatar_targets, int32_t count,
+                                  deixis_status* statuses) {
+  constexpr const char* fn = "deixis_avatars_step";
+  if (count < 0) return fail(DEIXIS_ERROR_OUT_OF_RANGE, "%s: count %d is below 0", fn, static_cast<int>(count));
+  if (count == 0) return ok();
+  if (!avatars || !trackings || !user_targets || !avatar_targets)
+    return fail(DEIXIS_ERROR_NULL, "%s: avatars, trackings, user_targets or avatar_targets is NULL", fn);
+  for (int32_t i = 0; i < count; ++i) {
+    if (!avatars[i]) return fail(DEIXIS_ERROR_NULL, "%s: avatars[%d] is NULL", fn, static_cast<int>(i));
+    if (!live(avatars[i]))
+      return fail(DEIXIS_ERROR_BAD_HANDLE, "%s: avatars[%d] is not a live deixis_avatar handle", fn, static_cast<int>(i));
+    if (trackings[i].struct_size != sizeof(deixis_tracking))
+      return fail(DEIXIS_ERROR_STRUCT_SIZE, "%s: trackings[%d].struct_size is %u, this library's is %u", fn,
+                  static_cast<int>(i), static_cast<unsigned>(trackings[i].struct_size),
+                  static_cast<unsigned>(sizeof(deixis_tracking)));
+  }
+  // In groups of kGroup on the stack (no allocation); an avatar may appear
+  // once in a call (two steps of one avatar in one batched frame would
+  // corrupt its windows).
+  constexpr int32_t kGroup = 64;
+  char failed[sizeof last_error] = "";  // the last failing avatar's message, kept past the ones after it
+  for (int32_t i = 0; i < count; ++i)
+    for (int32_t j = i + 1; j < count && j < i + kGroup; ++j)
+      if (avatars[i] == avatars[j])
+        return fail(DEIXIS_ERROR_OUT_OF_RANGE, "%s: avatars[%d] and avatars[%d] are the same avatar", fn,
+                    static_cast<int>(i), static_cast<int>(j));
+  for (int32_t g = 0; g < count; g += kGroup) {
+    const int32_t n = count - g < kGroup ? count - g : kGroup;
+    deixis::Avatar* group[kGroup];
+    deixis::TrackingInput inputs[kGroup];
+    Eigen::Vector3f user[kGroup], avatar[kGroup];
+    deixis::AvatarStatus result[kGroup];
+    for (int32_t k = 0; k < n; ++k) {
+      group[k] = avatars[g + k]->avatar.get();
+      inputs[k] = tracking_input(trackings[g + k]);
+      user[k] = vec3(user_targets + 3 * (g + k));
+      avatar[k] = vec3(avatar_targets + 3 * (g + k));
+    }
+    deixis::step_avatars(group, inputs, user, avatar, result, n);
+    for (int32_t k = 0; k < n; ++k) {
+      const deixis_status s = from_status(result[k], fn);
+      if (s < 0) std::memcpy(failed, last_error, sizeof failed);
+      if (statuses) statuses[g + k] = s;
+    }
+  }
+  std::memcpy(last_error, failed, sizeof failed);
+  return DEIXIS_OK;
 }
 
 deixis_status deixis_avatar_step_frame(deixis_avatar* avatar, double time_s, const float head[7], const float wrist[7],

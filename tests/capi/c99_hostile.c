@@ -460,6 +460,102 @@ static void per_thread_error(void) {
   EXPECT_TRUE(strcmp(deixis_last_error(), mine) == 0 && strstr(mine, "deixis_model_load_default") != NULL);
 }
 
+/* deixis_avatars_step: refused arguments step no avatar; accepted, three
+ * avatars (one with a NaN target once) end as three stepped one by one
+ * (within 0.3 mm: float rounding carried by the autoregressive network),
+ * with the same statuses. */
+static deixis_tracking tracking_at(double t, float sway) {
+  deixis_tracking k;
+  memset(&k, 0, sizeof k);
+  k.struct_size = sizeof k;
+  k.has_head = k.has_wrist = k.has_fingertip = 1;
+  k.head_time_s = k.wrist_time_s = k.fingertip_time_s = t;
+  memcpy(k.head_position, kHead, sizeof k.head_position);
+  memcpy(k.head_rotation, kHead + 3, sizeof k.head_rotation);
+  memcpy(k.wrist_position, kWrist, sizeof k.wrist_position);
+  memcpy(k.wrist_rotation, kWrist + 3, sizeof k.wrist_rotation);
+  memcpy(k.fingertip_position, kTip, sizeof k.fingertip_position);
+  k.fingertip_position[0] += sway * (float)sin(3.0 * t);
+  k.fingertip_position[1] += sway * (float)cos(2.0 * t);
+  return k;
+}
+
+static void many_avatars(const deixis_model* model) {
+  enum { kN = 3 };
+  deixis_avatar* alone[kN];
+  deixis_avatar* together[kN];
+  deixis_avatar_settings s;
+  deixis_tracking k[kN];
+  float user[3 * kN], avatar[3 * kN];
+  deixis_status st[kN], want[kN];
+  deixis_effectors ea, eb;
+  int i, f, n;
+  double worst = 0.0;
+  deixis_avatar_settings_default(&s);
+  for (i = 0; i < kN; ++i) {
+    s.avatar_height_m = 1.5f + 0.15f * (float)i;
+    s.ik_solver = i == 1 ? DEIXIS_IK_FABRIK : DEIXIS_IK_CCD;
+    alone[i] = create_or_null(model, &s);
+    together[i] = create_or_null(model, &s);
+    EXPECT_TRUE(alone[i] != NULL && together[i] != NULL);
+    if (!alone[i] || !together[i]) return;
+    k[i] = tracking_at(0.0, 0.1f);
+    memcpy(user + 3 * i, kUserTarget, sizeof kUserTarget);
+    memcpy(avatar + 3 * i, kAvatarTarget, sizeof kAvatarTarget);
+  }
+  /* Refused: nothing is stepped (no avatar has a pose afterwards). */
+  EXPECT(deixis_avatars_step(NULL, k, user, avatar, kN, st), DEIXIS_ERROR_NULL);
+  EXPECT(deixis_avatars_step(together, NULL, user, avatar, kN, st), DEIXIS_ERROR_NULL);
+  EXPECT(deixis_avatars_step(together, k, NULL, avatar, kN, st), DEIXIS_ERROR_NULL);
+  EXPECT(deixis_avatars_step(together, k, user, NULL, kN, st), DEIXIS_ERROR_NULL);
+  EXPECT(deixis_avatars_step(together, k, user, avatar, -1, st), DEIXIS_ERROR_OUT_OF_RANGE);
+  {
+    deixis_avatar* twice[kN] = {together[0], together[1], together[0]};
+    deixis_avatar* with_null[kN] = {together[0], NULL, together[2]};
+    deixis_avatar* with_model[kN] = {together[0], together[1], (deixis_avatar*)(void*)model};
+    deixis_tracking bad[kN];
+    memcpy(bad, k, sizeof bad);
+    bad[2].struct_size = 4;
+    EXPECT(deixis_avatars_step(twice, k, user, avatar, kN, st), DEIXIS_ERROR_OUT_OF_RANGE);
+    EXPECT_TRUE(strstr(deixis_last_error(), "avatars[0] and avatars[2]") != NULL);
+    EXPECT(deixis_avatars_step(with_null, k, user, avatar, kN, st), DEIXIS_ERROR_NULL);
+    EXPECT(deixis_avatars_step(with_model, k, user, avatar, kN, st), DEIXIS_ERROR_BAD_HANDLE);
+    EXPECT(deixis_avatars_step(together, bad, user, avatar, kN, st), DEIXIS_ERROR_STRUCT_SIZE);
+  }
+  EXPECT(deixis_avatars_step(together, k, user, avatar, 0, NULL), DEIXIS_OK);
+  eb.struct_size = sizeof eb;
+  for (i = 0; i < kN; ++i) EXPECT(deixis_avatar_pose_at(together[i], 0.0, &eb, NULL, NULL, NULL, 0), DEIXIS_NO_POSE_YET);
+
+  /* Accepted: 300 frames, each avatar with its own sway. */
+  ea.struct_size = sizeof ea;
+  for (f = 0; f < 300; ++f) {
+    const double t = f / 30.0;
+    for (i = 0; i < kN; ++i) {
+      k[i] = tracking_at(t, 0.05f * (float)(i + 1));
+      user[3 * i] = kUserTarget[0] + (f >= 150 ? 0.8f : 0.0f); /* a target switch */
+    }
+    user[3] = f == 40 ? (float)NAN : user[0];
+    for (i = 0; i < kN; ++i) want[i] = deixis_avatar_step(alone[i], &k[i], user + 3 * i, avatar + 3 * i);
+    EXPECT(deixis_avatars_step(together, k, user, avatar, kN, st), DEIXIS_OK);
+    if (f == 40) EXPECT_TRUE(strstr(deixis_last_error(), "NaN") != NULL);
+    for (i = 0; i < kN; ++i) {
+      EXPECT_TRUE(st[i] == want[i]);
+      if (deixis_avatar_pose_at(alone[i], t, &ea, NULL, NULL, NULL, 0) != DEIXIS_OK) continue;
+      EXPECT_TRUE(deixis_avatar_pose_at(together[i], t, &eb, NULL, NULL, NULL, 0) == DEIXIS_OK);
+      for (n = 0; n < 3; ++n) {
+        const double d = fabs((double)ea.fingertip_position[n] - eb.fingertip_position[n]);
+        if (d > worst) worst = d;
+      }
+    }
+  }
+  EXPECT_TRUE(worst < 3e-4);
+  printf("c99_hostile: deixis_avatars_step against single steps, worst fingertip difference %.2g m\n", worst);
+  for (i = 0; i < kN; ++i) {
+    deixis_avatar_destroy(alone[i]);
+    deixis_avatar_destroy(together[i]);
+  }
+}
+
 int main(int argc, char** argv) {
   deixis_model* model = NULL;
   deixis_avatar* avatar = NULL;
@@ -485,6 +581,7 @@ int main(int argc, char** argv) {
   bad_samples(model);
   bad_weights(argv[1], argv[2]);
   per_thread_error();
+  many_avatars(model);
   /* the shared avatar survived every refused call */
   EXPECT(step_at(avatar, 0.0), DEIXIS_OK);
   EXPECT(deixis_avatar_destroy(avatar), DEIXIS_OK);
