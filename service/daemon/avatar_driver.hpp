@@ -62,6 +62,15 @@ class AvatarDriver {
   bool step(double time_s, const TrackingSample_world& user, const Eigen::Vector3f& user_target_world,
             const Eigen::Vector3f& avatar_target_world, AvatarFrame& out) noexcept {
     if (!avatar_) return false;
+    return take_frame(avatar_->step(input_at(time_s, user), user_target_world, avatar_target_world), out);
+  }
+
+  // step() in two halves around the avatar's own step, so that the daemon
+  // steps every peer's avatar in one call (step_avatars: their network
+  // frames batched).
+
+  /// The sample as the avatar's input.
+  static TrackingInput input_at(double time_s, const TrackingSample_world& user) noexcept {
     TrackingInput in;
     in.has_head = in.has_wrist = in.has_fingertip = true;
     in.head_time_s = in.wrist_time_s = in.fingertip_time_s = time_s;
@@ -70,7 +79,13 @@ class AvatarDriver {
     in.wrist_world.position = user.hand_position;
     in.wrist_world.rotation = user.hand_rotation;
     in.fingertip_world = user.fingertip_position;
-    const AvatarStatus st = avatar_->step(in, user_target_world, avatar_target_world);
+    return in;
+  }
+  /// The avatar (null before configure()).
+  Avatar* avatar() noexcept { return avatar_.get(); }
+  /// After the avatar stepped with status `st`: as step().
+  bool take_frame(AvatarStatus st, AvatarFrame& out) noexcept {
+    if (!avatar_) return false;
     if (st != AvatarStatus::ok && st != AvatarStatus::source_held) return false;
     if (avatar_->network_frames() == emitted_frames_) return false;
     emitted_frames_ = avatar_->network_frames();

@@ -547,19 +547,36 @@ void Daemon::process_sample(const TrackingSample_world& user, double source_time
   }
   const double now = monotonic_s();
   const std::uint64_t input_us = realtime_us();
-  bool sent = false;
-  for (std::size_t i = 0; i < peers_.size(); ++i) {
+  // Every peer's avatar of this user in one call: their network frames run
+  // batched (step_avatars), each one's IK after it.
+  constexpr std::size_t kMaxPeers = 8;  // config.cpp's limit
+  Avatar* avatars[kMaxPeers];
+  TrackingInput inputs[kMaxPeers];
+  Eigen::Vector3f user_targets[kMaxPeers], avatar_targets_world[kMaxPeers];
+  AvatarStatus statuses[kMaxPeers];
+  int peer_of[kMaxPeers];
+  int stepping = 0;
+  for (std::size_t i = 0; i < peers_.size() && i < kMaxPeers; ++i) {
     Peer& p = peers_[i];
-    if (!p.driver_ready) continue;
-    Eigen::Vector3f ut, at;
+    if (!p.driver_ready || p.driver.avatar() == nullptr) continue;
+    const int k = stepping++;
     if (session_user_target && session_avatar_target) {
-      ut = *session_user_target;
-      at = *session_avatar_target;
+      user_targets[k] = *session_user_target;
+      avatar_targets_world[k] = *session_avatar_target;
     } else {
-      avatar_targets(int(i), user, source_time_s, ut, at);
+      avatar_targets(int(i), user, source_time_s, user_targets[k], avatar_targets_world[k]);
     }
+    avatars[k] = p.driver.avatar();
+    inputs[k] = AvatarDriver::input_at(source_time_s, user);
+    peer_of[k] = int(i);
+  }
+  step_avatars(avatars, inputs, user_targets, avatar_targets_world, statuses, stepping);
+  bool sent = false;
+  for (int k = 0; k < stepping; ++k) {
+    const std::size_t i = std::size_t(peer_of[k]);
+    Peer& p = peers_[i];
     AvatarFrame f;
-    if (!p.driver.step(source_time_s, user, ut, at, f)) continue;  // refused, or no network frame due yet
+    if (!p.driver.take_frame(statuses[k], f)) continue;  // refused, or no network frame due yet
     f.user_site = config_.site;
     f.frame = frame;
     f.sample_time_s = now;

@@ -70,7 +70,12 @@ TEST_CASE("three sites: each avatar is shown at the other two, in each room's ow
                         (g.ik_tip_world - want[k].ik_tip).cwiseAbs().maxCoeff()});
     }
     INFO("site " << site + 1 << ": worst difference from deixis retarget " << worst);
-    CHECK(worst <= 1e-5f);
+    // Site 1 steps its two peers' avatars of its user together (step_avatars:
+    // the network batched, its sums in another order than a lone avatar's),
+    // and the autoregressive network carries the rounding on: 0.15 mm
+    // measured over the session (with one peer, as in the two-site tests,
+    // the avatar is bit for bit `deixis retarget`'s).
+    CHECK(worst <= 5e-4f);
   }
   // Site 3 placed the avatar 1 m right and 2 m ahead, turned 90 degrees: its root is there.
   const AvatarFrame& first_at_c = clients[2].frames.front().avatar;
