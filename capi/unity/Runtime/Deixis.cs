@@ -212,6 +212,10 @@ namespace Deixis
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern Status deixis_avatar_step(AvatarHandle avatar, ref Tracking tracking, ref Vec3 userTarget, ref Vec3 avatarTarget);
+        // avatars: raw handles (AvatarGroup keeps them alive); arrays of count elements.
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern Status deixis_avatars_step(IntPtr[] avatars, [In] Tracking[] trackings, [In] Vec3[] userTargets,
+                                                        [In] Vec3[] avatarTargets, int count, [Out] Status[] statuses);
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern Status deixis_avatar_step_frame(AvatarHandle avatar, double timeS, ref PoseData headPose, ref PoseData wristPose,
                                                              ref Vec3 fingertip, ref Vec3 userTarget, ref Vec3 avatarTarget);
@@ -447,5 +451,58 @@ namespace Deixis
         public void Reset() { DeixisException.Check(Native.deixis_avatar_reset(handle), "deixis_avatar_reset"); }
 
         public void Dispose() { handle.Dispose(); }
+    }
+
+    /// <summary>Avatars stepped together (deixis_avatars_step): a scene of many
+    /// remote people. Their network frames run batched, each one's IK after
+    /// it; each avatar ends as its own Avatar.Step would leave it, to float
+    /// rounding. The avatars are fixed at construction (distinct, not
+    /// disposed while the group is used); Step allocates no managed memory.</summary>
+    public sealed class AvatarGroup
+    {
+        static readonly uint TrackingSize = (uint)Marshal.SizeOf(typeof(Tracking));
+        readonly Avatar[] avatars;
+        readonly IntPtr[] handles;
+        readonly bool[] held;
+
+        public AvatarGroup(params Avatar[] avatars)
+        {
+            if (avatars == null) throw new ArgumentNullException("avatars");
+            this.avatars = (Avatar[])avatars.Clone();
+            handles = new IntPtr[avatars.Length];
+            held = new bool[avatars.Length];
+        }
+
+        public int Count { get { return avatars.Length; } }
+
+        /// <summary>Avatar i takes trackings[i], userTargets[i] and avatarTargets[i]
+        /// (each array Count long); statuses[i] gets what Avatar.Step would
+        /// have returned. Throws for misuse (a disposed avatar, one listed
+        /// twice, arrays of the wrong length); refused samples are statuses.</summary>
+        public void Step(Tracking[] trackings, Vec3[] userTargets, Vec3[] avatarTargets, Status[] statuses)
+        {
+            int n = avatars.Length;
+            if (trackings == null || userTargets == null || avatarTargets == null || statuses == null)
+                throw new ArgumentNullException("trackings, userTargets, avatarTargets and statuses are required");
+            if (trackings.Length < n || userTargets.Length < n || avatarTargets.Length < n || statuses.Length < n)
+                throw new ArgumentException("each array needs " + n + " elements, one per avatar");
+            try
+            {
+                for (int i = 0; i < n; ++i)
+                {
+                    held[i] = false;
+                    avatars[i].Handle.DangerousAddRef(ref held[i]);
+                    handles[i] = avatars[i].Handle.DangerousGetHandle();
+                    trackings[i].structSize = TrackingSize;
+                }
+                DeixisException.Check(Native.deixis_avatars_step(handles, trackings, userTargets, avatarTargets, n, statuses),
+                                      "deixis_avatars_step");
+            }
+            finally
+            {
+                for (int i = 0; i < n; ++i)
+                    if (held[i]) avatars[i].Handle.DangerousRelease();
+            }
+        }
     }
 }

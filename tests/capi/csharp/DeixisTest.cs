@@ -362,6 +362,73 @@ static class DeixisTest
         avatar.Dispose();
     }
 
+    // AvatarGroup (deixis_avatars_step) against the same avatars stepped one
+    // by one: the same statuses, fingertips within 0.3 mm (float rounding
+    // carried by the autoregressive network), no managed allocation; a
+    // disposed avatar in a group throws.
+    static void CheckGroup()
+    {
+        const int n = 3;
+        var alone = new Avatar[n];
+        var together = new Avatar[n];
+        using (Model model = Model.LoadDefault())
+            for (int i = 0; i < n; ++i)
+            {
+                AvatarSettings s = AvatarSettings.Default();
+                s.avatarHeightM = 1.5f + 0.15f * i;
+                alone[i] = new Avatar(model, s);
+                together[i] = new Avatar(model, s);
+            }
+        var group = new AvatarGroup(together);
+        var trackings = new Tracking[n];
+        var userTargets = new Vec3[n];
+        var avatarTargets = new Vec3[n];
+        var statuses = new Status[n];
+        var ea = new Effectors();
+        var eb = new Effectors();
+        double worst = 0.0;
+        long before = 0;
+        int same = 0;
+        for (int frame = 0; frame < 240; ++frame)
+        {
+            if (frame == 20) before = GC.GetAllocatedBytesForCurrentThread();
+            double t = frame / 30.0;
+            for (int i = 0; i < n; ++i)
+            {
+                trackings[i].SetHead(t, new Vec3(0f, 1.6f, 0f), Quat.Identity);
+                trackings[i].SetWrist(t, new Vec3(0.22f, 1.3f, 0.35f), Quat.Identity);
+                trackings[i].SetFingertip(t, new Vec3(0.22f + 0.05f * (i + 1) * (float)Math.Sin(3.0 * t), 1.3f, 0.5f));
+                userTargets[i] = new Vec3(frame < 120 ? 0.5f : 1.3f, 1.2f, 3f);
+                avatarTargets[i] = new Vec3(-1f, 1f, 2.5f);
+            }
+            group.Step(trackings, userTargets, avatarTargets, statuses);
+            for (int i = 0; i < n; ++i)
+            {
+                Tracking k = trackings[i];
+                if (alone[i].Step(ref k, userTargets[i], avatarTargets[i]) == statuses[i]) ++same;
+                if (!alone[i].PoseAt(t, ref ea) || !together[i].PoseAt(t, ref eb)) continue;
+                worst = Math.Max(worst, Math.Abs(ea.fingertipPosition.x - eb.fingertipPosition.x));
+                worst = Math.Max(worst, Math.Abs(ea.fingertipPosition.y - eb.fingertipPosition.y));
+                worst = Math.Max(worst, Math.Abs(ea.fingertipPosition.z - eb.fingertipPosition.z));
+            }
+        }
+        long allocated = GC.GetAllocatedBytesForCurrentThread() - before;
+        Expect(same == 240 * n, same + " of " + 240 * n + " group statuses equal the single steps'");
+        Expect(worst < 3e-4, "group fingertips within 0.3 mm of single steps (worst " + worst + " m)");
+        Expect(allocated == 0, "220 group steps allocated " + allocated + " managed bytes");
+        Console.WriteLine("DeixisTest: AvatarGroup of 3 against single steps, worst fingertip difference " + worst +
+                          " m, " + allocated + " managed bytes allocated");
+        together[2].Dispose();
+        bool threw = false;
+        try { group.Step(trackings, userTargets, avatarTargets, statuses); }
+        catch (ObjectDisposedException) { threw = true; }
+        catch (DeixisException) { threw = true; }
+        Expect(threw, "a group with a disposed avatar throws");
+        for (int i = 0; i < n; ++i) alone[i].Dispose();
+        together[0].Dispose();
+        together[1].Dispose();
+    }
+
     static int Main(string[] args)
     {
         if (args.Length != 3)
@@ -377,6 +444,7 @@ static class DeixisTest
             CheckSession(args[0], args[1]);
             CheckErrors(args[0]);
             CheckNoAllocation();
+            CheckGroup();
         }
         catch (Exception e)
         {
