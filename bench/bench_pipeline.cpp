@@ -3,8 +3,10 @@
 //   Retargeter:        the network frame alone (engine/retargeter.hpp)
 //   Avatar/30fps:      one row a step (one network frame + IK) and pose_at
 //   Avatar/90Hz:       three samples per network frame (interpolated rows)
+//   Avatars/B:         B avatars a frame, together (step_avatars) or one by one
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -79,6 +81,55 @@ void BM_AvatarFrame30(benchmark::State& state) { avatar_frames(state, 1); }
 void BM_AvatarFrame90(benchmark::State& state) { avatar_frames(state, 3); }
 BENCHMARK(BM_AvatarFrame30);
 BENCHMARK(BM_AvatarFrame90);
+
+// B avatars (sizes and offsets in the session of their own), one network
+// frame each per iteration: one step_avatars call (network batched, then
+// each IK) against B Avatar::step calls. Items are avatar-frames.
+void avatar_group(benchmark::State& state, bool together) {
+  const int n = static_cast<int>(state.range(0));
+  std::vector<std::unique_ptr<deixis::Avatar>> owned;
+  std::vector<deixis::Avatar*> avatars;
+  for (int j = 0; j < n; ++j) {
+    deixis::AvatarSettings s;
+    s.avatar_height_m = 1.5f + 0.01f * static_cast<float>(j);
+    auto a = deixis::Avatar::create(deixis::default_model(), s);
+    if (!a) {
+      state.SkipWithError(a.status.message().c_str());
+      return;
+    }
+    avatars.push_back(a.value.get());
+    owned.push_back(std::move(a.value));
+  }
+  std::vector<deixis::TrackingInput> inputs(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3f> user_targets(static_cast<std::size_t>(n)), avatar_targets(static_cast<std::size_t>(n));
+  std::vector<deixis::AvatarStatus> statuses(static_cast<std::size_t>(n));
+  std::size_t k = 0;
+  double t = 0.0;
+  for (auto _ : state) {
+    for (int j = 0; j < n; ++j) {
+      const auto& f = rows()[(k + 37 * static_cast<std::size_t>(j)) % rows().size()];
+      inputs[static_cast<std::size_t>(j)] = input(f, t);
+      user_targets[static_cast<std::size_t>(j)] = f.user_target_world;
+      avatar_targets[static_cast<std::size_t>(j)] = f.avatar_target_world;
+    }
+    if (together) {
+      deixis::step_avatars(avatars.data(), inputs.data(), user_targets.data(), avatar_targets.data(), statuses.data(), n);
+    } else {
+      for (int j = 0; j < n; ++j) {
+        const auto u = static_cast<std::size_t>(j);
+        statuses[u] = avatars[u]->step(inputs[u], user_targets[u], avatar_targets[u]);
+      }
+    }
+    benchmark::DoNotOptimize(statuses.data());
+    t += 1.0 / 30.0;
+    k = (k + 1) % rows().size();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * n);
+}
+void BM_AvatarsTogether(benchmark::State& state) { avatar_group(state, true); }
+void BM_AvatarsOneByOne(benchmark::State& state) { avatar_group(state, false); }
+BENCHMARK(BM_AvatarsTogether)->Arg(8)->Arg(64);
+BENCHMARK(BM_AvatarsOneByOne)->Arg(8)->Arg(64);
 
 void BM_PoseAt(benchmark::State& state) {
   auto a = deixis::Avatar::create(deixis::default_model(), deixis::AvatarSettings{});
