@@ -98,6 +98,20 @@ void put4(float* dst, const Eigen::Quaternionf& q) {
   dst[3] = q.w();
 }
 
+deixis::TrackingInput tracking_input(const deixis_tracking& t) {
+  deixis::TrackingInput in;
+  in.has_head = t.has_head != 0;
+  in.head_time_s = t.head_time_s;
+  in.head_world = deixis::Pose{vec3(t.head_position), quat(t.head_rotation)};
+  in.has_wrist = t.has_wrist != 0;
+  in.wrist_time_s = t.wrist_time_s;
+  in.wrist_world = deixis::Pose{vec3(t.wrist_position), quat(t.wrist_rotation)};
+  in.has_fingertip = t.has_fingertip != 0;
+  in.fingertip_time_s = t.fingertip_time_s;
+  in.fingertip_world = vec3(t.fingertip_position);
+  return in;
+}
+
 }  // namespace
 
 extern "C" {
@@ -224,21 +238,6 @@ deixis_status deixis_avatar_reset(deixis_avatar* avatar) {
   return ok();
 }
 
-namespace {
-deixis::TrackingInput tracking_input(const deixis_tracking& t) {
-  deixis::TrackingInput in;
-  in.has_head = t.has_head != 0;
-  in.head_time_s = t.head_time_s;
-  in.head_world = deixis::Pose{vec3(t.head_position), quat(t.head_rotation)};
-  in.has_wrist = t.has_wrist != 0;
-  in.wrist_time_s = t.wrist_time_s;
-  in.wrist_world = deixis::Pose{vec3(t.wrist_position), quat(t.wrist_rotation)};
-  in.has_fingertip = t.has_fingertip != 0;
-  in.fingertip_time_s = t.fingertip_time_s;
-  in.fingertip_world = vec3(t.fingertip_position);
-  return in;
-}
-}  // namespace
 
 deixis_status deixis_avatar_step(deixis_avatar* avatar, const deixis_tracking* t, const float user_target[3],
                                  const float avatar_target[3]) {
