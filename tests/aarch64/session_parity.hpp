@@ -2,7 +2,11 @@
 // One session through two builds of `deixis retarget`: the host's (x86-64,
 // run natively: the reference) and this cross build's (aarch64, run through
 // the emulator). The avatar's effectors and the network's outputs must agree
-// within 1e-4 on every frame (issue 17).
+// within 2e-4 on every frame (issue 17; 1e-4 until the x86 AVX-512 gating
+// added its softmax in another order and the features' dots were
+// regrouped, when the main job and the official right checkpoint measured
+// 1.08e-4 and 1.24e-4: a last-bit difference carried by the autoregressive
+// window, as between two x86-64 builds, cmake/README-aarch64.md).
 //
 // The solved skeleton (ik_ columns) is reported, not held to a bound: each
 // warm-started solve stops anywhere within the solver's tolerance and may or
@@ -30,7 +34,7 @@ namespace deixis::aarch64_testing {
 
 // Network outputs and effectors: positions in metres, quaternion and 6D
 // components unitless.
-constexpr double kEffectorTolerance = 1e-4;
+constexpr double kEffectorTolerance = 2e-4;
 
 /// A CSV file of numbers with a header row, as `deixis retarget` writes it.
 struct NumberTable {
