@@ -35,6 +35,10 @@ TOUCH_DISTANCES_M = (0.4, 0.5)
 TWO_AZIMUTHS_DEG = np.arange(-70.0, 70.0 + 1e-9, 35.0)
 TWO_TOUCH_DISTANCE_M = 0.45
 TEST_TWO_TARGET_CASES = 8
+# Issue 16: the fixed touching distances let a model put the fingertip at a depth
+# set by body size and scale alone; --touch-distances draws one per target instead.
+# The range is for a 1.70 m person and scales with body size (the arm's reach).
+MIN_PAIR_DISTANCE_GAP_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -328,15 +332,42 @@ def two_target_grid(touching):
 CATEGORY_IDS = {'point_one': 0, 'point_two': 1, 'touch_one': 2, 'touch_two': 3}
 
 
-def person_takes(person, height, style, seed, repeats_single, two_cases=None):
-    """All takes of one person; two_cases None means every ordered pair of the grid."""
+def drawn_touch_distances(rng, n, touch_range, body_scale, min_gap=None):
+    """n touching distances drawn uniformly from touch_range (metres at 1.70 m)
+    times body_scale; with min_gap the n differ pairwise by at least min_gap x body_scale."""
+    lo, hi = (v * body_scale for v in touch_range)
+    while True:
+        d = rng.uniform(lo, hi, n)
+        if min_gap is None or n < 2 or np.min(np.abs(np.diff(np.sort(d)))) >= min_gap * body_scale:
+            return d
+
+
+def with_distance(point, distance_m):
+    """The point moved along its horizontal direction from the root to distance_m."""
+    return np.array([point[0], point[1], point[2]]) * np.array([1.0, 0.0, 1.0]) \
+        * (distance_m / np.hypot(point[0], point[2])) + np.array([0.0, point[1], 0.0])
+
+
+def person_takes(person, height, style, seed, repeats_single, two_cases=None, touch_range=None):
+    """All takes of one person; two_cases None means every ordered pair of the grid.
+
+    touch_range (lo, hi), metres at 1.70 m: every touching target gets a distance
+    drawn per take (its own random stream, so the motions' draws stay as without
+    it), scaled with the body size; the two targets of a pair differ by at least
+    MIN_PAIR_DISTANCE_GAP_M (scaled). None keeps the fixed grids (the test people's).
+    """
     body = Body(height)
     pid = int(round(height * 100))
     out = []
     for category, cid in CATEGORY_IDS.items():
         touching = category.startswith('touch')
         if category.endswith('one'):
-            jobs = [[t] for _ in range(repeats_single) for t in single_targets(touching)]
+            grid = single_targets(touching)
+            if touching and touch_range is not None:
+                # Every (azimuth, height) once per fixed distance, as many takes as before.
+                grid = [t for t in grid if abs(np.hypot(t[0], t[2]) - TOUCH_DISTANCES_M[0]) < 1e-9] \
+                    * len(TOUCH_DISTANCES_M)
+            jobs = [[t] for _ in range(repeats_single) for t in grid]
         else:
             grid = two_target_grid(touching)
             pairs = [(i, j) for i in range(len(grid)) for j in range(len(grid)) if i != j]
@@ -345,6 +376,10 @@ def person_takes(person, height, style, seed, repeats_single, two_cases=None):
                 pairs = [pairs[k] for k in sorted(pick)]
             jobs = [[grid[i], grid[j]] for i, j in pairs]
         for k, targets in enumerate(jobs):
+            if touching and touch_range is not None:
+                d = drawn_touch_distances(np.random.default_rng([seed, pid, cid, k, 4242]), len(targets),
+                                          touch_range, body.s, MIN_PAIR_DISTANCE_GAP_M)
+                targets = [with_distance(t, di) for t, di in zip(targets, d)]
             rng = np.random.default_rng([seed, pid, cid, k])
             out.append((f'{person}-{category}-{k:03d}',
                         generate_take(body, style, category, targets, rng, person=person)))
@@ -370,6 +405,17 @@ def heights_arg(text):
     return out
 
 
+def distance_range_arg(text):
+    try:
+        lo, hi = (float(v) for v in text.split(','))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected LO,HI in metres') from None
+    if not 0.15 <= lo < hi <= 1.0 or hi - lo < 2 * MIN_PAIR_DISTANCE_GAP_M:
+        raise argparse.ArgumentTypeError(f'{text!r}: need 0.15 <= LO < HI <= 1.0 m, HI - LO >= '
+                                         f'{2 * MIN_PAIR_DISTANCE_GAP_M} m')
+    return lo, hi
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description='Generate synthetic deictic takes (train and test people).')
     p.add_argument('--out', default=os.path.join(os.path.dirname(__file__), '..', '..', 'out', 'takes'))
@@ -384,6 +430,10 @@ def main(argv=None):
     p.add_argument('--test-heights', type=heights_arg, default=[],
                    help='test people beyond 161/172/179 cm (styles drawn after theirs), e.g. 1.45,1.95')
     p.add_argument('--no-test', action='store_true', help='training people only (validation sets)')
+    p.add_argument('--touch-distances', type=distance_range_arg, default=None,
+                   help='LO,HI metres (at 1.70 m, scaled with body size): touching targets of the training '
+                        'people at distances drawn per take (issue 16); default: the fixed 0.40/0.50 and 0.45 m '
+                        'grids. The test people always keep the fixed grids.')
     a = p.parse_args(argv)
     start = time.time()
     people = [('train-170', TRAIN_HEIGHT_M, TRAINING_STYLE, 'train', a.repeats, a.two_cases)]
@@ -396,7 +446,8 @@ def main(argv=None):
     for name, h, style, split, reps, two in people:
         folder = os.path.join(a.out, split, name)
         os.makedirs(folder, exist_ok=True)
-        takes = person_takes(name, h, style, a.seed, reps, two)
+        takes = person_takes(name, h, style, a.seed, reps, two,
+                             a.touch_distances if split == 'train' else None)
         for i, (take_name, take) in enumerate(takes):
             write_take(take, os.path.join(folder, take_name + '.csv'))
             if i % 50 == 0 or i == len(takes) - 1:

@@ -1,3 +1,6 @@
+import contextlib
+import io
+import os
 import unittest
 
 import numpy as np
@@ -152,6 +155,102 @@ class People(unittest.TestCase):
         for bad in ('1.4,x', '0.3'):
             with self.assertRaises(Exception):
                 g.heights_arg(bad)
+
+
+class DrawnTouchDistances(unittest.TestCase):
+    """Issue 16: touching targets at distances drawn per take (--touch-distances)."""
+    RANGE = (0.30, 0.60)
+
+    def takes(self, height=1.40, seed=1, touch_range=RANGE):
+        return g.person_takes('train-x', height, g.TRAINING_STYLE, seed, 1, 6, touch_range)
+
+    @staticmethod
+    def horizontal(p):
+        return float(np.hypot(p[0], p[2]))
+
+    def test_distances_within_range_and_pairs_differ(self):
+        for height in (1.40, 2.00):
+            s = height / 1.70
+            lo, hi = self.RANGE[0] * s, self.RANGE[1] * s
+            seen = []
+            for name, take in self.takes(height):
+                targets = np.array(take.extra['targets'].split(), float).reshape(-1, 3)
+                if not take.touching:
+                    continue
+                d = [self.horizontal(t) for t in targets]
+                seen += d
+                for v in d:
+                    self.assertTrue(lo - 2e-4 <= v <= hi + 2e-4, f'{name}: {v} outside {lo}..{hi}')
+                if len(d) == 2:
+                    self.assertGreaterEqual(abs(d[0] - d[1]), g.MIN_PAIR_DISTANCE_GAP_M * s - 2e-4, name)
+                # The fingertip is on the drawn target in the Hold frames (1 mm plus noise).
+                hold = take.state == HOLD
+                self.assertLess(np.linalg.norm(take.tip[hold] - take.target[hold], axis=1).max(), 0.01, name)
+            # Spread over the range, not a few fixed values (30 single and 2 x 6 pair targets).
+            self.assertEqual(len(seen), 30 + 2 * 6)
+            self.assertGreater(len({round(v, 3) for v in seen}), 35)
+            self.assertLess(min(seen), lo + 0.25 * (hi - lo))
+            self.assertGreater(max(seen), hi - 0.25 * (hi - lo))
+
+    def test_azimuths_and_heights_are_the_grids(self):
+        grid = {(round(float(np.degrees(np.arctan2(t[0], t[2]))), 3), round(float(t[1]), 6))
+                for t in g.single_targets(True)}
+        for _, take in self.takes(1.70):
+            if take.touching:
+                for t in np.array(take.extra['targets'].split(), float).reshape(-1, 3):
+                    key = (round(float(np.degrees(np.arctan2(t[0], t[2]))), 1), round(float(t[1]), 4))
+                    self.assertIn(key, {(round(a, 1), round(h, 4)) for a, h in grid})
+
+    def test_same_seed_same_takes_other_seed_other_distances(self):
+        a, b, c = self.takes(seed=1), self.takes(seed=1), self.takes(seed=2)
+        for (na, ta), (nb, tb) in zip(a, b):
+            self.assertEqual(na, nb)
+            np.testing.assert_array_equal(ta.tip, tb.tip)
+            np.testing.assert_array_equal(ta.target, tb.target)
+        touch = [i for i, (_, t) in enumerate(a) if t.touching]
+        self.assertTrue(any(a[i][1].extra['targets'] != c[i][1].extra['targets'] for i in touch))
+
+    def test_default_and_pointing_unchanged(self):
+        old = g.person_takes('train-x', 1.40, g.TRAINING_STYLE, 1, 1, 6)
+        new = self.takes(1.40)
+        self.assertEqual([n for n, _ in old], [n for n, _ in new])
+        dist = set()
+        for (_, to), (_, tn) in zip(old, new):
+            if not to.touching:
+                np.testing.assert_array_equal(to.tip, tn.tip)     # pointing: not a bit changed
+            else:
+                dist |= {round(self.horizontal(t), 3)
+                         for t in np.array(to.extra['targets'].split(), float).reshape(-1, 3)}
+        self.assertEqual(dist, {0.4, 0.45, 0.5})                 # the fixed grids without the option
+
+    def test_test_people_keep_the_fixed_grids(self):
+        """main() passes the range to training people only: a test person generated with
+        --touch-distances is byte for byte the one without."""
+        import tempfile
+        with tempfile.TemporaryDirectory() as d:
+            for sub, extra in (('a', []), ('b', ['--touch-distances', '0.30,0.60'])):
+                with contextlib.redirect_stdout(io.StringIO()):
+                    g.main(['--out', os.path.join(d, sub), '--seed', '1', '--repeats', '1', '--two-cases', '2',
+                            '--extra-two-cases', '2'] + extra)
+            names = sorted(os.listdir(os.path.join(d, 'a', 'test', 'test-161')))
+            self.assertEqual(len(names), 27 + 30 + 2 * g.TEST_TWO_TARGET_CASES)   # pointing grid, touching grid, pairs
+            for n in names:
+                with open(os.path.join(d, 'a', 'test', 'test-161', n), 'rb') as fa, \
+                        open(os.path.join(d, 'b', 'test', 'test-161', n), 'rb') as fb:
+                    self.assertEqual(fa.read(), fb.read(), n)
+            a = sorted(os.listdir(os.path.join(d, 'a', 'train', 'train-170')))
+            differ = 0
+            for n in a:
+                with open(os.path.join(d, 'a', 'train', 'train-170', n), 'rb') as fa, \
+                        open(os.path.join(d, 'b', 'train', 'train-170', n), 'rb') as fb:
+                    differ += fa.read() != fb.read()
+            self.assertEqual(differ, 30 + 2)                     # every touching take, nothing else
+
+    def test_range_argument(self):
+        self.assertEqual(g.distance_range_arg('0.30,0.60'), (0.30, 0.60))
+        for bad in ('0.3', '0.6,0.3', '0.1,0.5', '0.40,0.44', 'a,b'):
+            with self.assertRaises(Exception):
+                g.distance_range_arg(bad)
 
 
 if __name__ == '__main__':
