@@ -1,7 +1,7 @@
 """Scores a run's snapshots on validation takes (never the test people) to choose the model.
 
     choose.py RUN_DIR [--val ../../out/takes-val4/train] [--reference LABEL=weights.json|.pt ...]
-        [--out RUN_DIR/validation.md]
+        [--out RUN_DIR/validation.md]   (another --val: RUN_DIR/validation-SET.md, cache RUN_DIR/validation-SET/)
 
 Every OUT/snapshots/epoch-*.pt (train.py --snapshot-every-min) and the run's
 last checkpoint are rolled out in PyTorch (rollout.py; the C++ path gives the
@@ -58,10 +58,23 @@ def score(cases, people, state, kind, tmp):
             'score': he / 3 + ve / 4 + max(pe.values()) / 6}
 
 
+DEFAULT_VAL = os.path.join(HERE, '..', '..', 'out', 'takes-val4', 'train')
+
+
+def val_tag(val):
+    """'' for the default validation set, else '-' and the set's folder name (takes-val5/train -> -takes-val5)."""
+    val = os.path.normpath(os.path.abspath(val))
+    if val == os.path.normpath(os.path.abspath(DEFAULT_VAL)):
+        return ''
+    parts = val.split(os.sep)
+    name = parts[-2] if parts[-1] == 'train' and len(parts) > 1 else parts[-1]
+    return '-' + ''.join(ch if ch.isalnum() or ch in '-_.' else '_' for ch in name)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     p.add_argument('run')
-    p.add_argument('--val', default=os.path.join(HERE, '..', '..', 'out', 'takes-val4', 'train'))
+    p.add_argument('--val', default=DEFAULT_VAL, help='validation takes (each set has its own cache and table)')
     p.add_argument('--reference', action='append', default=[], help='LABEL=FILE (.json weights or .pt state dict)')
     p.add_argument('--out')
     a = p.parse_args(argv)
@@ -69,7 +82,9 @@ def main(argv=None):
     cases = make_cases(a.val)
     people = sorted({c[0] for c in cases})
     print(f'{len(cases)} validation takes: {", ".join(people)}', flush=True)
-    cache_dir = os.path.join(a.run, 'validation')
+    # One cache (and table) per validation set: the default set's keep their old names.
+    tag = val_tag(a.val)
+    cache_dir = os.path.join(a.run, 'validation' + tag)
     os.makedirs(cache_dir, exist_ok=True)
     tmp = os.path.join(cache_dir, 'state.tmp.pt')
     rows = []
@@ -110,7 +125,7 @@ def main(argv=None):
                      + ' | '.join(f'{r["pe"][p]:.2f}' for p in people)
                      + f' | {r["tip_jerk_rms"]:.1f} ({r["tip_jerk_p99"]:.1f}) | {r["score"]:.3f} |')
     text = '\n'.join(lines) + '\n'
-    out = a.out or os.path.join(a.run, 'validation.md')
+    out = a.out or os.path.join(a.run, f'validation{tag}.md')
     with open(out + '.tmp', 'w') as f:
         f.write(text)
     os.replace(out + '.tmp', out)

@@ -360,6 +360,15 @@ class ShipCommand(unittest.TestCase):
                          + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-from 625')
 
 
+class ChooseCaches(unittest.TestCase):
+    def test_one_cache_per_validation_set(self):
+        import choose
+        self.assertEqual(choose.val_tag(choose.DEFAULT_VAL), '')          # the old caches keep their names
+        self.assertEqual(choose.val_tag('/x/out/takes-val5/train'), '-takes-val5')
+        self.assertEqual(choose.val_tag('/x/out/takes-val5/'), '-takes-val5')
+        self.assertNotEqual(choose.val_tag('/x/a/train'), choose.val_tag('/x/b/train'))
+
+
 class TouchDepth(unittest.TestCase):
     def test_depth_split(self):
         import touch_depth
@@ -372,6 +381,17 @@ class TouchDepth(unittest.TestCase):
         along, across = touch_depth.depth_split(target - 0.03 * ray, head, target)   # short of the target
         self.assertAlmostEqual(along, -0.03, places=12)
         self.assertAlmostEqual(across, 0.0, places=12)
+
+    def test_depth_slope(self):
+        import touch_depth
+        d = np.linspace(0.3, 0.6, 7)
+        fixed = touch_depth.slopes({'p': list(zip(d, 0.40 - d))})       # a fixed depth of 0.40 m
+        follows = touch_depth.slopes({'p': list(zip(d, 0.01 + 0 * d))})  # 1 cm beyond, every distance
+        cells = lambda rows: [c.strip() for c in rows[0].strip('|').split('|')]
+        self.assertEqual(cells(fixed)[:3], ['p', '0.30-0.60', '7'])
+        np.testing.assert_allclose([float(c) for c in cells(fixed)[3:]], [-10.0, -5.0])   # 5 cm short at 0.45 m
+        np.testing.assert_allclose([float(c) for c in cells(follows)[3:]], [0.0, 1.0], atol=1e-9)
+        self.assertEqual(touch_depth.slopes({'p': [(0.45, 0.0)] * 3}), [])   # one distance: no slope
 
 
 if __name__ == '__main__':
