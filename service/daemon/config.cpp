@@ -157,8 +157,8 @@ Status parse(const json& doc, const std::string& path, DaemonConfig& c) {
   c.link.peer_timeout_ms = std::uint32_t(v);
   if (s) s = link.number("reconnect_ms", v = 250, false, 10, 60000);
   c.link.reconnect_ms = std::uint32_t(v);
-  if (s && (!link.has("peers") || !link.at("peers").is_array() || link.at("peers").empty() || link.at("peers").size() > 8))
-    s = Status::error("link.peers: must be an array of 1 to 8 peers");
+  if (s && (!link.has("peers") || !link.at("peers").is_array() || link.at("peers").empty() || link.at("peers").size() > kMaxLinkPeers))
+    s = Status::error("link.peers: must be an array of 1 to " + std::to_string(kMaxLinkPeers) + " peers");
   if (!s) return s;
   c.link.site = c.site;
   for (std::size_t i = 0; i < link.at("peers").size(); ++i) {

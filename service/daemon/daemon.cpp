@@ -549,7 +549,7 @@ void Daemon::process_sample(const TrackingSample_world& user, double source_time
   const std::uint64_t input_us = realtime_us();
   // Every peer's avatar of this user in one call: their network frames run
   // batched (step_avatars), each one's IK after it.
-  constexpr std::size_t kMaxPeers = 8;  // config.cpp's limit
+  constexpr std::size_t kMaxPeers = kMaxLinkPeers;
   Avatar* avatars[kMaxPeers];
   TrackingInput inputs[kMaxPeers];
   Eigen::Vector3f user_targets[kMaxPeers], avatar_targets_world[kMaxPeers];

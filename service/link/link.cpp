@@ -93,6 +93,9 @@ Status Link::open(const LinkConfig& config) {
   close();
   if (!crypto_ready()) return Status::error("link: libsodium cannot start");
   if (!initialize_enet_with_pools()) return Status::error("link: ENet cannot start");
+  if (config.peers.empty() || config.peers.size() > kMaxLinkPeers)
+    return Status::error("link: " + std::to_string(config.peers.size()) + " peers; 1 to " +
+                         std::to_string(kMaxLinkPeers) + " are served");
   config_ = config;
   site_ = config.site;
   key_ = derive_link_key(config.psk.data());

@@ -34,10 +34,14 @@ struct LinkPeerConfig {
   sockaddr_in address{};  ///< where the peer's link port is
 };
 
+/// The most peers one link serves (a mesh of up to 9 sites); deixisd's
+/// configuration and its per-frame arrays are sized by it.
+inline constexpr std::size_t kMaxLinkPeers = 8;
+
 struct LinkConfig {
   std::uint32_t site = 0;
   sockaddr_in listen{};
-  std::vector<LinkPeerConfig> peers;
+  std::vector<LinkPeerConfig> peers;  ///< 1 to kMaxLinkPeers
   std::array<std::uint8_t, 32> psk{};
   std::uint32_t peer_timeout_ms = 5000;  ///< ENet declares a silent peer gone after this
   std::uint32_t reconnect_ms = 250;      ///< initiator's retry period while a peer is gone

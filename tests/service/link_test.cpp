@@ -313,3 +313,32 @@ TEST_CASE("two links connect over loopback, carry both channels, and count every
   run_until(la2, ca2, lb, cb, relay, 5.0, [&] { return cb.packets.size() > have; });
   CHECK(cb.packets.size() == have + 1);
 }
+
+TEST_CASE("a link serves 1 to kMaxLinkPeers peers and refuses more or none, saying how many") {
+  LinkConfig cfg;
+  cfg.site = 1;
+  cfg.listen = loopback(0);
+  cfg.psk = key_bytes(6);
+  for (std::size_t count : {std::size_t(0), kMaxLinkPeers + 1}) {
+    cfg.peers.clear();
+    for (std::size_t i = 0; i < count; ++i) {
+      LinkPeerConfig p;
+      p.site = std::uint32_t(10 + i);
+      p.name = "P" + std::to_string(i);
+      p.address = loopback(std::uint16_t(40000 + i));
+      cfg.peers.push_back(p);
+    }
+    Link link;
+    const deixis::Status s = link.open(cfg);
+    INFO(s.message());
+    CHECK(!s);
+    CHECK(s.message().find(std::to_string(count) + " peers") != std::string::npos);
+  }
+  cfg.peers.resize(kMaxLinkPeers);
+  for (std::size_t i = 0; i < kMaxLinkPeers; ++i) {
+    cfg.peers[i].site = std::uint32_t(10 + i);
+    cfg.peers[i].address = loopback(std::uint16_t(40000 + i));
+  }
+  Link link;
+  CHECK(link.open(cfg));
+}
