@@ -1,5 +1,6 @@
 #include "light_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "lighthouse_model.hpp"
@@ -21,6 +22,16 @@ Pose pose_from_axes(const Eigen::Vector3d& plus_x, const Eigen::Vector3d& plus_z
 
 namespace {
 Pose axes_pose(const ViveConfig::Axes& a) { return a.present ? pose_from_axes(a.plus_x, a.plus_z, a.position) : Pose{}; }
+// A room of one station (a Lighthouse 1 station in mode A, or one Lighthouse 2
+// station) can only seed from that station: its depth is weaker and its
+// having moved cannot be seen, but there is nothing to compare it with.
+LightSolverSettings solver_settings(const LightSolverSettings& s, const std::vector<BaseStation>& stations) {
+  int usable = 0;
+  for (const BaseStation& b : stations) usable += b.has_pose ? 1 : 0;
+  LightSolverSettings out = s;
+  if (usable == 1) out.min_seed_stations = std::min(out.min_seed_stations, 1);
+  return out;
+}
 }  // namespace
 
 LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStation>& stations, PoseSink& sink,
@@ -32,8 +43,10 @@ LightTracker::LightTracker(const ViveConfig& config, const std::vector<BaseStati
       imu_model_(axes_pose(config.imu_axes)),
       sink_(sink),
       settings_(settings),
-      solver_(LighthouseModelKind::lh2, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
-      solver_lh1_(LighthouseModelKind::lh1, stations_, config.sensor_positions, config.sensor_normals, settings.solver),
+      solver_(LighthouseModelKind::lh2, stations_, config.sensor_positions, config.sensor_normals,
+              solver_settings(settings.solver, stations_)),
+      solver_lh1_(LighthouseModelKind::lh1, stations_, config.sensor_positions, config.sensor_normals,
+                  solver_settings(settings.solver, stations_)),
       filter_(settings.filter, imu_model_),
       readings_(stations_.size()) {
   raw_to_model_ = config.model_sensor_of_raw_channel(sensor_count_);

@@ -90,23 +90,26 @@ inline Turn turn(const LightPoseSolver& model, int station_index, const BaseStat
   return t;
 }
 
-/// One Lighthouse 1 cycle of two stations (index 0 the master, flashing at
-/// `cycle_ticks`; 1 the slave, 20,000 ticks later), as a Watchman reports it:
+/// One Lighthouse 1 cycle as a Watchman reports it. Two stations: index 0
+/// the master, flashing at `cycle_ticks`, 1 the slave, 20,000 ticks later;
 /// the one without the skip bit sweeps (cycle % 4: slave x, slave y, master
-/// x, master y); each flash reaches three sensors, two of them late (short
-/// views ending with the full one), its length 2750 + length_offset + 500 x
-/// code ticks; `data[s]` is station s's OOTX bit; pulses newest first (by
-/// falling edge). `model` is a Lighthouse 1 solver over `stations`. Without
-/// `master_seen` the master's flash reaches no sensor (its sweep still does).
+/// x, master y). One station (mode A, alone in its room): its one flash at
+/// `cycle_ticks`, never skipping, and its sweep every cycle (x, y in turn).
+/// Each flash reaches three sensors, two of them late (short views ending
+/// with the full one), its length 2750 + length_offset + 500 x code ticks;
+/// `data[s]` is station s's OOTX bit; pulses newest first (by falling edge).
+/// `model` is a Lighthouse 1 solver over `stations`. Without `master_seen`
+/// the first flash reaches no sensor (its sweep still does).
 inline std::vector<LightPulse> lh1_cycle(const LightPoseSolver& model, const std::vector<BaseStation>& stations,
                                          const ViveConfig& c, const Pose& object_world, int cycle,
                                          std::uint32_t cycle_ticks, const std::array<bool, 2>& data,
                                          double length_offset, bool master_seen = true) {
   constexpr double pi = 3.14159265358979323846;
-  const int phase = cycle % 4, axis = phase & 1, sweeper = phase < 2 ? 1 : 0;
+  const int count = stations.size() == 1 ? 1 : 2;
+  const int phase = cycle % 4, axis = phase & 1, sweeper = count == 1 ? 0 : phase < 2 ? 1 : 0;
   std::vector<LightPulse> report;
   std::uint32_t flash_start[2];
-  for (int s = 0; s < 2; ++s) {
+  for (int s = 0; s < count; ++s) {
     const int code = axis | (data[static_cast<std::size_t>(s)] ? 2 : 0) | (s == sweeper ? 0 : 4);
     flash_start[s] = cycle_ticks + static_cast<std::uint32_t>(s) * 20000u;
     const auto length = static_cast<std::uint32_t>(2750.0 + length_offset + 500.0 * code);
@@ -137,10 +140,12 @@ inline std::vector<LightPulse> lh1_cycle(const LightPoseSolver& model, const std
   return report;
 }
 
-/// Two first-generation stations (mode 1, the master, and mode 2) with terms
-/// of the size such stations carry, all exact half floats; tilts are tan of
-/// the half-float angles in `tilt_angle` (what an OOTX packet of them gives).
-inline std::vector<BaseStation> lh1_stations(std::array<std::array<float, 2>, 2>& tilt_angle) {
+/// First-generation stations with terms of the size such stations carry,
+/// all exact half floats; tilts are tan of the half-float angles in
+/// `tilt_angle` (what an OOTX packet of them gives). Two: mode 1 (the
+/// master) and mode 2, the two-station room; one: the same first station
+/// alone, mode 0 (A). The Lighthouse 1 set-up of every synthetic test.
+inline std::vector<BaseStation> lh1_stations(std::array<std::array<float, 2>, 2>& tilt_angle, int count = 2) {
   tilt_angle = {{{-0.0081176758f, 0.0041809082f}, {0.0012969971f, -0.00070190430f}}};
   std::vector<BaseStation> s = {station_at(1, {2.0, 2.0, 2.2}, {0, 0, 1}), station_at(2, {-2.0, -1.5, 2.0}, {0, 0, 1})};
   s[0].calibration[0] = {0.031005859, 0.0, 0.0027008057, 1.6201172, 0.017028809, 0.0, 0.0};
@@ -151,6 +156,10 @@ inline std::vector<BaseStation> lh1_stations(std::array<std::array<float, 2>, 2>
     for (std::size_t a = 0; a < 2; ++a) s[i].calibration[a].tilt = std::tan(static_cast<double>(tilt_angle[i][a]));
   s[0].id = 0x0a1b2c3du;
   s[1].id = 0xf1e2d3c4u;
+  if (count == 1) {
+    s.resize(1);
+    s[0].index = s[0].channel = 0;
+  }
   return s;
 }
 

@@ -178,13 +178,8 @@ TEST_CASE("LH1 model: phase and tilt give the closed form of a rotor plane leane
 TEST_CASE("LH1 solver: synthetic angles from calibrated stations give back the pose") {
   std::vector<Eigen::Vector3d> points, normals;
   make_object(points, normals);
-  std::vector<BaseStation> stations = {station_at(1, {2.0, 2.0, 2.2}, {0, 0, 1}, false),
-                                       station_at(2, {-2.0, -1.5, 2.0}, {0, 0, 1}, false)};
-  // Terms of the size first-generation stations carry.
-  stations[0].calibration[0] = {0.031, -0.0081, 0.0027, 1.62, 0.017, 0.0, 0.0};
-  stations[0].calibration[1] = {0.044, 0.0042, -0.0019, -1.1, -0.009, 0.0, 0.0};
-  stations[1].calibration[0] = {0.052, 0.0013, -0.0024, 2.7, 0.0061, 0.0, 0.0};
-  stations[1].calibration[1] = {0.068, -0.0007, -0.0031, 0.21, -0.0038, 0.0, 0.0};
+  std::array<std::array<float, 2>, 2> tilt_angle{};
+  const std::vector<BaseStation> stations = synth::lh1_stations(tilt_angle);  // the tracker tests' room
   LightPoseSolver solver(LighthouseModelKind::lh1, stations, points, normals);
   std::mt19937 rng(9);
   int solved = 0;
@@ -315,6 +310,70 @@ TEST_CASE("LH1 tracker: Watchman-like flashes and sweeps of two stations give ba
   std::printf("LH1 tracker, synthetic: %zu poses, worst %.3f mm, %.4f deg\n", out.poses.size(), worst_m * 1e3,
               worst_rad * 180.0 / kPi);
   CHECK(worst_m < 2e-4);
+  CHECK(worst_rad < 1e-3);
+}
+
+TEST_CASE("LH1 tracker: one station alone (mode A) decodes and solves") {
+  // A room with one first-generation station (mode A): one flash a cycle, no
+  // skip bit, its rotors sweeping in turn every cycle. Every flash is slot 0,
+  // every sweep its own; its OOTX names it; and the tracker solves from its
+  // light alone (a stations file of one station lets the seed use one; with
+  // min_seed_stations = 2 kept, no pose came).
+  const ViveConfig config = synth::tracker_config();
+  std::array<std::array<float, 2>, 2> tilt_angle{};
+  const std::vector<BaseStation> stations = synth::lh1_stations(tilt_angle, 1);
+  REQUIRE(stations.size() == 1);
+  const std::vector<bool> bits = ootx_bits(lh1_payload(stations[0].id, 0, stations[0].calibration, tilt_angle[0]));
+  LightPoseSolver model(LighthouseModelKind::lh1, stations, config.sensor_positions, config.sensor_normals);
+  PoseList out;
+  LightTracker tracker(config, stations, out);
+  Pose truth;
+  truth.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  truth.position = Eigen::Vector3d(0.2, -0.1, 1.1);
+  Lh1AngleDecoder decoder;
+  Lh1AngleDecoder::Events events{};
+  std::uint32_t cycle_ticks = 4294967296u - 60u * kLh1CycleTicks;  // across the 32-bit wrap
+  const std::uint32_t first_cycle = cycle_ticks;
+  int sweeps = 0, wrong_sweep = 0, flashes = 0, wrong_flash = 0;
+  const int cycles = 420;  // the OOTX packet, one bit per flash, completes within (358 bits)
+  for (int c = 0; c < cycles; ++c, cycle_ticks += kLh1CycleTicks) {
+    const std::array<bool, 2> data = {bits[static_cast<std::size_t>(c) % bits.size()], false};
+    for (const LightPulse& p : synth::lh1_cycle(model, stations, config, truth, c, cycle_ticks, data, 380.0)) {
+      tracker.on_light(p);
+      const std::size_t n = decoder.on_pulse(p, events);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Lh1Event& e = events[i];
+        const int cycle = static_cast<int>((e.ticks - first_cycle) / kLh1CycleTicks);
+        if (e.kind == Lh1Event::Kind::sweep) {
+          ++sweeps;
+          wrong_sweep += e.slot != 0 || e.axis != (cycle & 1);
+        } else if (e.kind == Lh1Event::Kind::flash) {
+          ++flashes;
+          wrong_flash += e.slot != 0 || !e.cycle_start || e.skip || e.axis != (cycle & 1);
+        }
+      }
+    }
+  }
+  CHECK(sweeps > cycles * 5);
+  CHECK(wrong_sweep == 0);
+  CHECK(flashes > cycles * 9 / 10);
+  CHECK(wrong_flash == 0);
+  CHECK(decoder.counts().sweeps_without_cycle <= 2);  // at most the hits before the first flash
+  CHECK(tracker.lh1_angles().counts().ootx_packets >= 1);
+  CHECK(tracker.lh1_angles().ootx_station(0).id == stations[0].id);
+  CHECK(tracker.lh1_station_of_slot(0) == 0);
+  CHECK(tracker.counts().lh1_unidentified == 0);
+  REQUIRE(out.poses.size() > static_cast<std::size_t>(cycles / 2));
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (const TrackedPose& p : out.poses) {
+    CHECK(p.station_mask == 1u);
+    worst_m = std::max(worst_m, (p.model_world.position - truth.position).norm());
+    worst_rad = std::max(worst_rad, p.model_world.rotation.angularDistance(truth.rotation));
+  }
+  std::printf("LH1 tracker, one station (mode A): %zu poses, worst %.3f mm, %.4f deg\n", out.poses.size(),
+              worst_m * 1e3, worst_rad * 180.0 / kPi);
+  // Whole-tick hits as above; one station's depth is weaker: measured 0.11 mm, 0.5 mrad.
+  CHECK(worst_m < 3e-4);
   CHECK(worst_rad < 1e-3);
 }
 
