@@ -31,11 +31,7 @@ class RetargeterBatch {
 
   /// `model` is shared read-only by every avatar of the batch.
   RetargeterBatch(std::shared_ptr<const ModelWeights> model, int capacity)
-      : model_(std::move(model)), slots_(static_cast<std::size_t>(capacity > 0 ? capacity : 0)) {
-    gate_args_.resize(slots_.size());
-    forward_args_.resize(slots_.size());
-    in_step_.resize(slots_.size());
-  }
+      : model_(std::move(model)), slots_(static_cast<std::size_t>(capacity > 0 ? capacity : 0)) {}
 
   int capacity() const noexcept { return static_cast<int>(slots_.size()); }
   int size() const noexcept { return size_; }
@@ -49,7 +45,7 @@ class RetargeterBatch {
       if (s.avatar) continue;
       s.avatar.emplace(model_, config);
       s.has_input = false;
-      s.status = StepStatus::ok;
+      s.step.status = StepStatus::ok;
       ++size_;
       return static_cast<AvatarId>(k);
     }
@@ -73,41 +69,10 @@ class RetargeterBatch {
                  const Eigen::Vector3f& avatar_target_world) noexcept {
     if (!contains(id)) return;
     Slot& s = slots_[static_cast<std::size_t>(id)];
-    s.user = user;
-    s.user_target_world = user_target_world;
-    s.avatar_target_world = avatar_target_world;
+    s.step.user = user;
+    s.step.user_target_world = user_target_world;
+    s.step.avatar_target_world = avatar_target_world;
     s.has_input = true;
-  }
-
-  /// One frame for every avatar that has an input, in chunks of avatars:
-  /// each avatar's own work (features, windows), then the gating of the
-  /// chunk's avatars whose targets moved in one call, the rest of the
-  /// network of the chunk in one call, then each avatar's autoregressive row
-  /// and effectors. Inputs are consumed.
-  void step() noexcept {
-    // Chunks of kChunk avatars go through all four phases before the next
-    // chunk starts, so an avatar's windows and products (about 20 KB) are
-    // still in cache from one phase to the next.
-    std::size_t k = 0;
-    while (k < slots_.size()) {
-      int stepping = 0, gating = 0;
-      for (; k < slots_.size() && stepping < kChunk; ++k) {
-        Slot& s = slots_[k];
-        if (!s.avatar || !s.has_input) continue;
-        s.has_input = false;
-        Retargeter& r = *s.avatar;
-        s.status = r.begin_step(s.user, s.user_target_world, s.avatar_target_world);
-        if (s.status != StepStatus::ok) continue;
-        if (r.gate_pending_) gate_args_[static_cast<std::size_t>(gating++)] = r.gate_args();
-        forward_args_[static_cast<std::size_t>(stepping)] = r.forward_args();
-        in_step_[static_cast<std::size_t>(stepping++)] = &r;
-      }
-      if (stepping == 0) continue;
-      const NetworkKernels& kern = *in_step_[0]->kernels_;
-      if (gating > 0) kern.gate(model_->packed, gate_args_.data(), gating);
-      kern.forward(model_->packed, forward_args_.data(), stepping);
-      for (int j = 0; j < stepping; ++j) in_step_[static_cast<std::size_t>(j)]->finish_step();
-    }
   }
 
   /// A Retargeter owned elsewhere (one per Avatar of the pipeline) and its
@@ -120,11 +85,54 @@ class RetargeterBatch {
     StepStatus status = StepStatus::ok;  ///< written by step_together
   };
 
-  /// One frame for `count` Retargeters that are not in a batch, through the
-  /// same batched kernel calls as step(): each output equals its own
-  /// Retargeter::step's to float rounding. The Retargeters must be distinct
-  /// and share one model. No allocation, no lock, nothing thrown.
+  /// One frame for every avatar that has an input, as step_together() runs
+  /// it. Inputs are consumed.
+  void step() noexcept {
+    run_in_chunks(capacity(), [this](int k) -> Step* {
+      Slot& s = slots_[static_cast<std::size_t>(k)];
+      if (!s.avatar || !s.has_input) return nullptr;
+      s.step.retargeter = &*s.avatar;  // set here, so a moved batch stays right
+      return &s.step;
+    });
+    for (Slot& s : slots_) s.has_input = false;
+  }
+
+  /// One frame for `count` Retargeters that are not in a batch, in chunks of
+  /// avatars: each avatar's own work (features, windows), then the gating of
+  /// the chunk's avatars whose targets moved in one call, the rest of the
+  /// network of the chunk in one call, then each avatar's autoregressive row
+  /// and effectors. Each output equals its own Retargeter::step's to float
+  /// rounding. The Retargeters must be distinct; a chunk holds one model's
+  /// avatars only. No allocation, no lock, nothing thrown.
   static void step_together(Step* steps, int count) noexcept {
+    run_in_chunks(count, [steps](int k) { return &steps[k]; });
+  }
+
+  /// The last step's result for one avatar (rejected_invalid_setup for an id
+  /// not in the batch).
+  StepStatus status(AvatarId id) const noexcept {
+    return contains(id) ? slots_[static_cast<std::size_t>(id)].step.status : StepStatus::rejected_invalid_setup;
+  }
+
+  /// The avatar itself (effectors, windows, config); `id` must be in the batch.
+  const Retargeter& avatar(AvatarId id) const noexcept { return *slots_[static_cast<std::size_t>(id)].avatar; }
+  const AvatarEffectors& effectors(AvatarId id) const noexcept { return avatar(id).effectors(); }
+
+ private:
+  struct Slot {
+    std::optional<Retargeter> avatar;
+    bool has_input = false;
+    Step step;  ///< this frame's input and the last status
+  };
+
+  static constexpr int kChunk = 8;  ///< avatars per pass (a multiple of the kernels' blocks)
+
+  /// The one chunk loop: `step_at(k)` is the k-th candidate's Step, or null
+  /// to skip it. Chunks of kChunk avatars go through all four phases before
+  /// the next chunk starts, so an avatar's windows and products (about
+  /// 20 KB) are still in cache from one phase to the next.
+  template <class StepAt>
+  static void run_in_chunks(int count, StepAt step_at) noexcept {
     int k = 0;
     while (k < count) {
       GateArgs gate_args[kChunk];
@@ -133,12 +141,13 @@ class RetargeterBatch {
       int stepping = 0, gating = 0;
       const ModelWeights* model = nullptr;
       for (; k < count && stepping < kChunk; ++k) {
-        Step& s = steps[k];
-        Retargeter& r = *s.retargeter;
+        Step* s = step_at(k);
+        if (s == nullptr) continue;
+        Retargeter& r = *s->retargeter;
         const ModelWeights* own = r.model_.get();
         if (model != nullptr && own != model) break;  // another model: in the next chunk
-        s.status = r.begin_step(s.user, s.user_target_world, s.avatar_target_world);
-        if (s.status != StepStatus::ok) continue;
+        s->status = r.begin_step(s->user, s->user_target_world, s->avatar_target_world);
+        if (s->status != StepStatus::ok) continue;
         model = own;
         if (r.gate_pending_) gate_args[gating++] = r.gate_args();
         forward_args[stepping] = r.forward_args();
@@ -152,35 +161,9 @@ class RetargeterBatch {
     }
   }
 
-  /// The last step's result for one avatar (rejected_invalid_setup for an id
-  /// not in the batch).
-  StepStatus status(AvatarId id) const noexcept {
-    return contains(id) ? slots_[static_cast<std::size_t>(id)].status : StepStatus::rejected_invalid_setup;
-  }
-
-  /// The avatar itself (effectors, windows, config); `id` must be in the batch.
-  const Retargeter& avatar(AvatarId id) const noexcept { return *slots_[static_cast<std::size_t>(id)].avatar; }
-  const AvatarEffectors& effectors(AvatarId id) const noexcept { return avatar(id).effectors(); }
-
- private:
-  struct Slot {
-    std::optional<Retargeter> avatar;
-    bool has_input = false;
-    StepStatus status = StepStatus::ok;
-    TrackingSample_world user;
-    Eigen::Vector3f user_target_world = Eigen::Vector3f::Zero();
-    Eigen::Vector3f avatar_target_world = Eigen::Vector3f::Zero();
-  };
-
-  static constexpr int kChunk = 8;  ///< avatars per pass (a multiple of the kernels' blocks)
-
   std::shared_ptr<const ModelWeights> model_;
   std::vector<Slot> slots_;
   int size_ = 0;
-  // Per-frame argument lists, sized to the capacity once.
-  std::vector<GateArgs> gate_args_;
-  std::vector<ForwardArgs> forward_args_;
-  std::vector<Retargeter*> in_step_;
 };
 
 }  // namespace deixis

@@ -8,8 +8,8 @@
 // load); a unit's value is spread over its own half by one permute. Every
 // lane computes what gru_gates / gru_update compute for its window, in the
 // same order (bias, input columns, hidden columns; the same activations), so
-// the states are the same floats as the 8-lane steps'; the gates differ from
-// softmax6's only by the order their sum is added in (softmax6_pair).
+// the states and the gates are the same floats as the 8-lane steps' and
+// softmax6's.
 #include "gru_kernel.hpp"
 #include "../simd/vec_math.hpp"
 
@@ -52,23 +52,29 @@ DEIXIS_SIMD_INLINE Vec<16> load_halves(const float* a, const float* b) {
 }
 
 /// The softmax of the 6 units of each half (eq. 1's expert weights):
-/// gate_a[0..5] from lanes 0-5, gate_b[0..5] from lanes 8-13. The maximum
-/// and the sum of each half are reduced in the register (the scalar
-/// softmax6's loops were ~40 % of the gating); the exponentials are the same
-/// floats as softmax6's, the sum is added in another order.
+/// gate_a[0..5] from lanes 0-5, gate_b[0..5] from lanes 8-13, the same
+/// floats as softmax6's. The maximum and the sum of each half are reduced in
+/// the register (the scalar softmax6's loops were ~40 % of the gating); the
+/// sum is added in softmax6's order, e0 + e1 + ... + e5, so that every build
+/// gives one model the same gates (the shifted copies of e are independent
+/// of the sum, so only the five adds are in sequence).
 DEIXIS_SIMD_INLINE void softmax6_pair(Vec<16> h, float* gate_a, float* gate_b) {
   const __mmask16 units = 0x3F3F;
   const __m512 x = h.r[0].v;
-  // Within each 8-lane half: neighbours, pairs, then the other 4 lanes.
-  const auto reduce = [](__m512 v, auto op) {
-    v = op(v, _mm512_permute_ps(v, 0xB1));              // lanes 1 0 3 2
-    v = op(v, _mm512_permute_ps(v, 0x4E));              // lanes 2 3 0 1
-    return op(v, _mm512_shuffle_f32x4(v, v, 0xB1));     // 128-bit blocks 1 0 3 2
+  const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512i half_start = _mm512_set_epi32(8, 8, 8, 8, 8, 8, 8, 8, 0, 0, 0, 0, 0, 0, 0, 0);
+  const auto shifted = [&](__m512 v, int k) {  // lane i gets lane i + k (lanes 0 and 8 are read)
+    return _mm512_permutexvar_ps(_mm512_add_epi32(lane, _mm512_set1_epi32(k)), v);
   };
-  const __m512 m = reduce(_mm512_mask_blend_ps(units, _mm512_set1_ps(-3.0e38f), x),
-                          [](__m512 a, __m512 b) { return _mm512_max_ps(a, b); });
+  // The maximum is exact in any order: neighbours, pairs, then the other 4 lanes.
+  __m512 m = _mm512_mask_blend_ps(units, _mm512_set1_ps(-3.0e38f), x);
+  m = _mm512_max_ps(m, _mm512_permute_ps(m, 0xB1));           // lanes 1 0 3 2
+  m = _mm512_max_ps(m, _mm512_permute_ps(m, 0x4E));           // lanes 2 3 0 1
+  m = _mm512_max_ps(m, _mm512_shuffle_f32x4(m, m, 0xB1));     // 128-bit blocks 1 0 3 2
   const __m512 e = _mm512_maskz_mov_ps(units, exp(vec16(_mm512_sub_ps(x, m))).r[0].v);
-  const __m512 sum = reduce(e, [](__m512 a, __m512 b) { return _mm512_add_ps(a, b); });
+  __m512 sum = e;
+  DEIXIS_UNROLL for (int k = 1; k < kKernelExperts; ++k) sum = _mm512_add_ps(sum, shifted(e, k));
+  sum = _mm512_permutexvar_ps(half_start, sum);  // lane 0 / 8 over its half
   const __m512 g = _mm512_mul_ps(e, _mm512_div_ps(_mm512_set1_ps(1.0f), sum));
   _mm256_mask_storeu_ps(gate_a, 0x3F, _mm512_castps512_ps256(g));
   _mm256_mask_storeu_ps(gate_b, 0x3F, _mm512_extractf32x8_ps(g, 1));

@@ -170,6 +170,38 @@ TEST_CASE("each kernel build's gating restarted at a frame from its kept states 
   }
 }
 
+TEST_CASE("the AVX-512 gating pairs give the AVX2 build's gates, float for float", "[engine][kernels]") {
+  // Both builds contract into fmas in the same order and softmax6_pair adds
+  // its sum in softmax6's order, so one model gates alike on either CPU.
+  const NetworkKernels* avx2 = network_kernels_for("avx2");
+  const NetworkKernels* avx512 = network_kernels_for("avx512");
+  if (avx2 == nullptr || avx512 == nullptr) {
+    WARN("this CPU does not run both the AVX2 and the AVX-512 builds");
+    return;
+  }
+  const auto model = testing::random_model(17);
+  std::mt19937 rng(17);
+  constexpr int kAvatars = 5;  // two pairs of avatars and one alone
+  std::vector<InputWindow> users, avatars;
+  for (int b = 0; b < kAvatars; ++b) {
+    users.push_back(random_window(rng, 1.0f));
+    avatars.push_back(random_window(rng, 0.9f + 0.05f * static_cast<float>(b)));
+  }
+  std::vector<WindowGate> gu2(kAvatars), ga2(kAvatars), gu5(kAvatars), ga5(kAvatars);
+  std::vector<GateArgs> args2, args5;
+  for (int b = 0; b < kAvatars; ++b) {
+    args2.push_back({users[b].data(), avatars[b].data(), gu2[b].data(), ga2[b].data()});
+    args5.push_back({users[b].data(), avatars[b].data(), gu5[b].data(), ga5[b].data()});
+  }
+  avx2->gate(model->packed, args2.data(), kAvatars);
+  avx512->gate(model->packed, args5.data(), kAvatars);
+  for (int b = 0; b < kAvatars; ++b) {
+    INFO("avatar " << b);
+    CHECK(max_abs_diff(gu5[b], gu2[b]) == 0.0);
+    CHECK(max_abs_diff(ga5[b], ga2[b]) == 0.0);
+  }
+}
+
 TEST_CASE("the whole window forward through each build equals the plain one", "[engine][kernels]") {
   const auto model = testing::random_model(15);
   std::mt19937 rng(15);
