@@ -99,8 +99,8 @@ fi
 
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 
-run_cpp() {  # dir, output json
-  "${pin[@]}" "$1/bench/bench_engine" --benchmark_repetitions="$reps" --benchmark_min_time=0.1 \
+run_cpp() {  # dir, output json; the two-thread batch runs unpinned below (pinned, both threads share a core)
+  "${pin[@]}" "$1/bench/bench_engine" --benchmark_filter=-threads:2 --benchmark_repetitions="$reps" --benchmark_min_time=0.1 \
     --benchmark_display_aggregates_only=true \
     --benchmark_out="$2" --benchmark_out_format=json >&2
 }
