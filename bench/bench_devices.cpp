@@ -125,14 +125,21 @@ void BM_ReplayCapture(benchmark::State& state) {
 }
 BENCHMARK(BM_ReplayCapture)->Unit(benchmark::kMillisecond);
 
-// Two stations' angles of a 22-sensor tracker (as in tracker-cal-attempt's first two stations).
+// Two stations' angles of a 22-sensor tracker with 0.1 mrad of noise:
+// Lighthouse 2 (as tracker-cal-attempt's first two stations) or Lighthouse 1
+// (the two-station room of vive_cal: master and slave, first-generation terms).
 struct SolveCase {
-  std::vector<BaseStation> stations = synth::stations();
+  std::array<std::array<float, 2>, 2> tilt_angle{};
+  LighthouseModelKind kind;
+  std::vector<BaseStation> stations;
   ViveConfig config = synth::tracker_config();
-  LightPoseSolver solver{LighthouseModelKind::lh2, stations, config.sensor_positions, config.sensor_normals};
+  LightPoseSolver solver;
   std::vector<LightMeasurement> m;
   Pose truth;
-  SolveCase() {
+  explicit SolveCase(LighthouseModelKind k)
+      : kind(k),
+        stations(k == LighthouseModelKind::lh2 ? synth::stations() : synth::lh1_stations(tilt_angle)),
+        solver(k, stations, config.sensor_positions, config.sensor_normals) {
     truth.position = Eigen::Vector3d(0.1, 0.05, 1.0);
     truth.rotation = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized());
     std::mt19937 rng(3);
@@ -148,8 +155,8 @@ struct SolveCase {
   }
 };
 
-void BM_LightSolveFromPrior(benchmark::State& state) {
-  SolveCase c;
+void light_solve_from_prior(benchmark::State& state, LighthouseModelKind kind) {
+  SolveCase c(kind);
   Pose prior = c.truth;
   prior.position += Eigen::Vector3d(0.002, -0.001, 0.001);  // the last pose, one turn (20 ms) of hand motion away
   LightSolution sol;
@@ -161,18 +168,26 @@ void BM_LightSolveFromPrior(benchmark::State& state) {
   state.counters["iterations"] = sol.iterations;
   if (!sol.ok) state.SkipWithError("solve failed");
 }
-BENCHMARK(BM_LightSolveFromPrior)->Unit(benchmark::kMicrosecond);
 
-void BM_LightSeed(benchmark::State& state) {
-  SolveCase c;
+void light_seed(benchmark::State& state, LighthouseModelKind kind) {
+  SolveCase c(kind);
   LightSolution sol;
   for (auto _ : state) {
     c.solver.solve(c.m.data(), c.m.size(), nullptr, sol);
     benchmark::DoNotOptimize(sol.model_world);
   }
+  state.counters["angles"] = static_cast<double>(c.m.size());
   if (!sol.ok) state.SkipWithError("seed failed");
 }
+
+void BM_LightSolveFromPrior(benchmark::State& state) { light_solve_from_prior(state, LighthouseModelKind::lh2); }
+BENCHMARK(BM_LightSolveFromPrior)->Unit(benchmark::kMicrosecond);
+void BM_LightSeed(benchmark::State& state) { light_seed(state, LighthouseModelKind::lh2); }
 BENCHMARK(BM_LightSeed)->Unit(benchmark::kMicrosecond);
+void BM_Lh1LightSolveFromPrior(benchmark::State& state) { light_solve_from_prior(state, LighthouseModelKind::lh1); }
+BENCHMARK(BM_Lh1LightSolveFromPrior)->Unit(benchmark::kMicrosecond);
+void BM_Lh1LightSeed(benchmark::State& state) { light_seed(state, LighthouseModelKind::lh1); }
+BENCHMARK(BM_Lh1LightSeed)->Unit(benchmark::kMicrosecond);
 
 void BM_PoseFilterImuStep(benchmark::State& state) {
   PoseFilter f;
