@@ -153,15 +153,26 @@ def pair_clips(user, avatar, input_kind='angle', with_targets=False, length=CLIP
     return ru[idx], ra[idx], ya[idx]
 
 
-def sample_pairs(takes, rng, n_pairs):
-    """Random ordered pairs of takes of the same category with different targets."""
+def sample_pairs(takes, rng, n_pairs, touch_share=None):
+    """Random ordered pairs of takes of the same category with different targets.
+
+    Categories are equally likely; touch_share (0..1) instead draws a touching
+    category with that probability (issue 16: more touching clips), then one of
+    its kind uniformly.
+    """
     by_cat = {}
     for i, t in enumerate(takes):
         by_cat.setdefault(t.category, []).append(i)
     cats = sorted(by_cat)
+    touch = [c for c in cats if c.startswith('touch')]
+    point = [c for c in cats if not c.startswith('touch')]
     pairs = []
     while len(pairs) < n_pairs:
-        members = by_cat[cats[rng.integers(len(cats))]]
+        if touch_share is None or not touch or not point:
+            members = by_cat[cats[rng.integers(len(cats))]]
+        else:
+            kind = touch if rng.random() < touch_share else point
+            members = by_cat[kind[rng.integers(len(kind))]]
         i, j = rng.choice(members, size=2, replace=False)
         if takes[i].extra.get('targets') == takes[j].extra.get('targets'):
             continue

@@ -22,7 +22,8 @@ WEIGHTS = os.path.dirname(HERE)
 OPTIONAL_FLAGS = [('input', 'angle'), ('tip_weight', 0.0), ('smooth_weight', 0.0), ('jerk_weight', 0.0),
                   ('velocity_weight', 0.0), ('closed_loop_prob', 0.0), ('closed_loop_start', 0),
                   ('closed_loop_ramp', 0), ('clip_frames', 30), ('long_clips_from', -1),
-                  ('long_clips_after_min', -1.0), ('init', None), ('snapshot_every_min', 0.0)]
+                  ('long_clips_after_min', -1.0), ('init', None), ('touch_share', -1.0), ('gating_lr_mult', 1.0),
+                  ('snapshot_every_min', 0.0)]
 
 
 def exact_args(info):

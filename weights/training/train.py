@@ -191,7 +191,13 @@ class Trainer:
             opt = lambda params: torch.optim.SGD(params, lr=args.lr, momentum=0.8)
         else:
             opt = lambda params: torch.optim.Adam(params, lr=args.lr)
-        self.opt_g = opt(self.model.parameters())
+        # --gating-lr-mult: the gating GRU, the only way the target distance reaches
+        # the output (issue 16), may learn faster than the rest.
+        mult = getattr(args, 'gating_lr_mult', 1.0)
+        gating = [p for n, p in self.model.named_parameters() if n.startswith('gating_network.')]
+        rest = [p for n, p in self.model.named_parameters() if not n.startswith('gating_network.')]
+        self.opt_g = opt(self.model.parameters()) if mult == 1.0 or not gating else \
+            opt([{'params': rest}, {'params': gating, 'lr': args.lr * mult, 'lr_mult': mult}])
         self.opt_d = opt(list(self.d_short.parameters()) + list(self.d_long.parameters()))
         # Polyak-style exponential average of the weights (and BN statistics):
         # the exported model, steadier than the last SGD iterate.
@@ -233,7 +239,7 @@ class Trainer:
         lr = self.args.lr * LR_DECAY ** self.epoch
         for opt in (self.opt_g, self.opt_d):
             for g in opt.param_groups:
-                g['lr'] = lr
+                g['lr'] = lr * g.get('lr_mult', 1.0)
         return lr
 
     def step(self, user, avatar, y, targets=None, pos_scale=None, feed_prob=0.0, generator=None):
@@ -276,7 +282,8 @@ def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch, length=None):
     if epoch < args.epochs_easy:
         parts = easy_clips
     else:
-        hard = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs), rng,
+        share = getattr(args, 'touch_share', -1.0)
+        hard = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs, share if share >= 0 else None), rng,
                            args.input, with_targets, length or getattr(args, 'clip_frames', CLIP_LENGTH))
         # Single-target clips stay in the mix so the easy task is not forgotten.
         keep = rng.permutation(len(easy_clips[0]))[:len(hard[0]) // 2]
@@ -341,6 +348,11 @@ def main(argv=None):
                         'used (the epoch is recorded as switch_epoch; --long-clips-from it repeats the run)')
     p.add_argument('--init', help='start from this state dict (official tensor names, e.g. a shipped '
                                   'model.pt); the discriminators and optimisers start fresh')
+    p.add_argument('--touch-share', type=float, default=-1.0,
+                   help='if in 0..1, the share of touching pairs among the two-target clips (default: '
+                        'categories equally likely)')
+    p.add_argument('--gating-lr-mult', type=float, default=1.0,
+                   help="the gating network's learning rate over the rest's (issue 16)")
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
                    help='if > 0, copy the checkpoint to OUT/snapshots/ every this many training minutes')
     args = p.parse_args(argv)
@@ -348,6 +360,10 @@ def main(argv=None):
         p.error('--long-clips-from and --long-clips-after-min: give one of them')
     if two_phase(args) and args.closed_loop_prob <= 0:
         p.error('--long-clips-from / --long-clips-after-min need --closed-loop-prob > 0')
+    if args.touch_share > 1.0:
+        p.error('--touch-share: a share, 0..1 (negative: off)')
+    if args.gating_lr_mult <= 0:
+        p.error('--gating-lr-mult must be > 0')
     if args.clip_frames <= WINDOW:
         p.error(f'--clip-frames {args.clip_frames}: a clip needs more than the window\'s {WINDOW} frames '
                 '(its output frames are the rest)')

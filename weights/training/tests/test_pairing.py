@@ -103,6 +103,21 @@ class SizesAndPosRot(unittest.TestCase):
         y = P.take_outputs(takes[2])
         np.testing.assert_allclose(y[0, 15:18], takes[2].hand_pos[0] * 1.70 / 2.00)
 
+    def test_touch_share(self):
+        takes = []
+        for cat in ('point_two', 'touch_two'):
+            grid = g.two_target_grid(cat.startswith('touch'))
+            takes += [g.generate_take(Body(1.70), g.TRAINING_STYLE, cat, [grid[k], grid[k + 1]],
+                                      np.random.default_rng(k), noise=False) for k in range(3)]
+        old = P.sample_pairs(takes, np.random.default_rng(5), 200)
+        self.assertEqual(P.sample_pairs(takes, np.random.default_rng(5), 200, None), old)   # default unchanged
+        for share in (0.0, 0.8, 1.0):
+            pairs = P.sample_pairs(takes, np.random.default_rng(5), 400, share)
+            touching = np.mean([takes[i].touching for i, _ in pairs])
+            self.assertTrue(all(takes[i].category == takes[j].category for i, j in pairs))
+            self.assertLess(abs(touching - share), 0.06, share)
+        self.assertLess(abs(np.mean([takes[i].touching for i, _ in old]) - 0.5), 0.1)
+
     def test_posrot_rows_and_scales(self):
         a, b = two_takes('point_two')
         rows = P.posrot_rows(a)

@@ -360,6 +360,29 @@ class ShipCommand(unittest.TestCase):
                          + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-from 625')
 
 
+class GatingLearningRate(unittest.TestCase):
+    def test_gating_steps_scale_and_the_rest_do_not(self):
+        torch.set_num_threads(1)
+        g = torch.Generator().manual_seed(0)
+        batch = (torch.randn(32, 30, 16, generator=g), torch.randn(32, 30, 16, generator=g),
+                 torch.randn(32, 30, 21, generator=g))
+        deltas = []
+        for mult in (1.0, 4.0):
+            tr = train.Trainer(args(gating_lr_mult=mult))
+            before = {n: p.detach().clone() for n, p in tr.model.named_parameters()}
+            self.assertEqual(tr.set_lr(), 3e-2)
+            tr.step(*batch)
+            deltas.append({n: p.detach() - before[n] for n, p in tr.model.named_parameters()})
+        gating = [n for n in deltas[0] if n.startswith('gating_network.')]
+        self.assertEqual(len(gating), 8)
+        for n in deltas[0]:
+            if n in gating:    # the first SGD step is lr x gradient, the same gradient
+                torch.testing.assert_close(deltas[1][n], 4.0 * deltas[0][n], rtol=1e-3, atol=1e-6)   # float32 rounding of p
+            else:
+                self.assertTrue(torch.equal(deltas[1][n], deltas[0][n]), n)
+        self.assertGreater(max(float(deltas[0][n].abs().max()) for n in gating), 1e-4)   # far above that rounding
+
+
 class ChooseCaches(unittest.TestCase):
     def test_one_cache_per_validation_set(self):
         import choose
