@@ -397,6 +397,89 @@ TEST_CASE("Every Lighthouse 1 capture with base stations: static, smooth, gravit
   CHECK(devices == 3);
 }
 
+TEST_CASE("Lighthouse 1 with one station alone: each station of both rooms gives every device poses from its light only") {
+  // The captures' rooms replayed with a stations file holding one of their
+  // two stations (the other's flashes and sweeps still arrive; its slot has
+  // no station, so its light is not used): every device is solved from that
+  // one station (a one-station file lets the seed use one), and its poses
+  // hold still (p95 spread under 5 mm). Against the two-station poses, one station fixes the bearing
+  // well but the depth only from the device's apparent size: the 32-sensor
+  // headset stays within millimetres, the controller and the small tracker
+  // move by centimetres along the station's line of sight (measured: headset
+  // 0.45 / 4.6 mm and 0.09 / 0.14 deg; controller 31 / 37 mm, 2.9 / 2.5 deg;
+  // tracker 0.95 / 110 mm, 0.89 / 2.4 deg, for station mode 1 / mode 2).
+  struct Bound {
+    const char* serial;
+    double position_m, rotation_deg;
+  };
+  const Bound bounds[] = {{"LHR-D8EC5307", 0.008, 0.4}, {"LHR-FFEFF945", 0.05, 4.0}, {"LHR-01B7ABC0", 0.15, 3.5}};
+  int compared = 0;
+  for (const char* name : {"vive_cal", "wireless-tracker"}) {
+    const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
+    const auto& both = replay_with_json(capture);
+    REQUIRE(both);
+    for (int mode : {1, 2}) {
+      std::vector<BaseStation> one;
+      for (const BaseStation& b : both.value.stations)
+        if (b.channel == mode) one.push_back(b);
+      REQUIRE(one.size() == 1);
+      const fs::path file = fs::temp_directory_path() / ("deixis_one_station_" + std::string(name) + std::to_string(mode) + ".json");
+      REQUIRE(write_stations_file(one, file.string()).is_ok());
+      const auto replay = replay_poses(capture, file.string());
+      fs::remove(file);
+      REQUIRE(replay);
+      for (const DevicePoses& d : replay.value.devices) {
+        if (d.poses.empty()) continue;
+        INFO(name << " " << d.serial << " station mode " << mode);
+        const DevicePoses* two = nullptr;
+        for (const DevicePoses& e : both.value.devices)
+          if (e.serial == d.serial) two = &e;
+        REQUIRE(two);
+        std::vector<const TrackedPose*> light_two;
+        for (const TrackedPose& p : two->poses)
+          if (p.kind == TrackedPose::Kind::light) light_two.push_back(&p);
+        std::vector<double> dp, dq, xs, ys, zs;
+        std::vector<Eigen::Vector3d> positions;
+        for (const TrackedPose& p : d.poses) {
+          if (p.kind != TrackedPose::Kind::light) continue;
+          CHECK(p.station_mask == 1u);
+          positions.push_back(p.head_world.position);
+          xs.push_back(p.head_world.position.x());
+          ys.push_back(p.head_world.position.y());
+          zs.push_back(p.head_world.position.z());
+          // The two-station light pose nearest in device time.
+          const TrackedPose* near = nullptr;
+          for (const TrackedPose* q : light_two)
+            if (!near || std::llabs(static_cast<long long>(q->device_ticks - p.device_ticks)) <
+                             std::llabs(static_cast<long long>(near->device_ticks - p.device_ticks)))
+              near = q;
+          REQUIRE(near);
+          dp.push_back((near->head_world.position - p.head_world.position).norm());
+          dq.push_back(near->head_world.rotation.angularDistance(p.head_world.rotation) * 180.0 / 3.14159265358979);
+        }
+        // About one light pose a cycle of that station's sweeps: half the two-station count.
+        REQUIRE(positions.size() > light_two.size() * 4 / 10);
+        const Eigen::Vector3d median(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
+        std::vector<double> spread;
+        for (const Eigen::Vector3d& x : positions) spread.push_back((x - median).norm());
+        std::printf("%s %s, station mode %d alone: %zu light poses (two stations: %zu); spread p95 %.2f mm; from the two-station poses: position median %.2f p95 %.2f mm, orientation median %.3f p95 %.3f deg\n",
+                    name, d.serial.c_str(), mode, positions.size(), light_two.size(), percentile(spread, 0.95) * 1e3,
+                    percentile(dp, 0.5) * 1e3, percentile(dp, 0.95) * 1e3, percentile(dq, 0.5), percentile(dq, 0.95));
+        // Steady, if less so than with two stations (the depth is noisier: 0.6 to 3.5 mm p95 measured).
+        CHECK(percentile(spread, 0.95) < 0.005);
+        const Bound* b = nullptr;
+        for (const Bound& c : bounds)
+          if (d.serial == c.serial) b = &c;
+        REQUIRE(b);
+        CHECK(percentile(dp, 0.95) < b->position_m);
+        CHECK(percentile(dq, 0.95) < b->rotation_deg);
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared == 6);
+}
+
 namespace {
 
 // The rigid transform (rotation, translation) that best maps points a onto b (least squares, Kabsch).
