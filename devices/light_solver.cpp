@@ -126,7 +126,7 @@ bool LightPoseSolver::visible(const LightMeasurement& m, const Pose& pose) const
 }
 
 double LightPoseSolver::residual(const Active& a, const LightMeasurement& m, const Pose& pose) const {
-  return wrap(predict(m.station, a.plane, pose.apply(points_[static_cast<std::size_t>(m.sensor)])) - a.angle);
+  return wrap(predict(m.station, a.plane, pose.apply(points_[static_cast<std::size_t>(m.sensor)])) + bias_ - a.angle);
 }
 
 double LightPoseSolver::cost(const Pose& pose, double robust) const {
@@ -137,16 +137,18 @@ double LightPoseSolver::cost(const Pose& pose, double robust) const {
     // Cauchy loss when robust > 0: gross errors weigh in only logarithmically.
     c += robust > 0.0 ? robust * robust * std::log1p(r * r / (robust * robust)) : r * r;
   }
-  return c;
+  // The bias's prior: worth one angle of residual equal to it.
+  return fit_bias_ ? c + bias_ * bias_ : c;
 }
 
-double LightPoseSolver::refine(Pose& pose, int& iterations, double robust) {
+template <int N>
+double LightPoseSolver::refine_n(Pose& pose, int& iterations, double robust) {
   double current = cost(pose, robust);
   double lambda = 1e-3;
   for (int it = 0; it < settings_.max_iterations; ++it) {
     ++iterations;
-    Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    Eigen::Matrix<double, N, N> h = Eigen::Matrix<double, N, N>::Zero();
+    Eigen::Matrix<double, N, 1> g = Eigen::Matrix<double, N, 1>::Zero();
     const Eigen::Matrix3d r_model = pose.rotation.toRotationMatrix();
     for (int i = 0; i < active_count_; ++i) {
       const Active& a = active_[static_cast<std::size_t>(i)];
@@ -171,24 +173,33 @@ double LightPoseSolver::refine(Pose& pose, int& iterations, double robust) {
         ps[row] = s.world_to_station_r(row, 0) * pw[0] + s.world_to_station_r(row, 1) * pw[1] +
                   s.world_to_station_r(row, 2) * pw[2] + s.world_to_station_t[row];
       const Jet predicted = model_angle<Jet>(kind_, s.info.calibration[static_cast<std::size_t>(a.plane)], a.plane, ps);
-      const double r = wrap(predicted.value() - a.angle);
-      const Eigen::Matrix<double, 6, 1>& j = predicted.derivatives();
+      const double r = wrap(predicted.value() + bias_ - a.angle);
+      Eigen::Matrix<double, N, 1> j;
+      j.template head<6>() = predicted.derivatives();
+      if constexpr (N == 7) j[6] = 1.0;  // d residual / d bias
       // Iteratively reweighted: the Cauchy weight of this residual.
       const double w = robust > 0.0 ? 1.0 / (1.0 + r * r / (robust * robust)) : 1.0;
-      h.selfadjointView<Eigen::Lower>().rankUpdate(j, w);
+      h.template selfadjointView<Eigen::Lower>().rankUpdate(j, w);
       g += w * r * j;
     }
-    h = h.selfadjointView<Eigen::Lower>();
+    if constexpr (N == 7) {
+      h(6, 6) += 1.0;  // the prior (cost())
+      g[6] += bias_;
+    }
+    h = h.template selfadjointView<Eigen::Lower>();
     bool improved = false;
     while (lambda < 1e10) {
-      Eigen::Matrix<double, 6, 6> a = h;
-      for (int d = 0; d < 6; ++d) a(d, d) += lambda * (h(d, d) + 1e-9);
-      const Eigen::Matrix<double, 6, 1> step = -a.ldlt().solve(g);
+      Eigen::Matrix<double, N, N> a = h;
+      for (int d = 0; d < N; ++d) a(d, d) += lambda * (h(d, d) + 1e-9);
+      const Eigen::Matrix<double, N, 1> step = -a.ldlt().solve(g);
       if (!step.allFinite()) return current;
       Pose next;
-      next.rotation = (exp_rotation(step.head<3>()) * pose.rotation).normalized();
-      next.position = pose.position + step.tail<3>();
+      next.rotation = (exp_rotation(step.template head<3>()) * pose.rotation).normalized();
+      next.position = pose.position + step.template segment<3>(3);
+      const double bias_before = bias_;
+      if constexpr (N == 7) bias_ += step[6];
       const double c = cost(next, robust);
+      if (c >= current) bias_ = bias_before;
       if (c < current) {
         const double gain = current - c;
         pose = next;
@@ -357,12 +368,21 @@ bool LightPoseSolver::attempt(std::size_t count, const Pose* prior, std::uint32_
     if ((stations >> m[i].station) & 1u) chosen_[n++] = static_cast<int>(i);
   if (static_cast<int>(n) < settings_.min_measurements) return false;
 
+  // The seed fits the pose alone; the common angle bias (Lighthouse 1) is
+  // fitted only where two stations can tell it from the pose.
+  bias_ = 0.0;
+  fit_bias_ = false;
   Pose pose;
   if (prior) {
     pose = *prior;
     pose.rotation.normalize();
   } else if (!seed(n, pose)) {
     return false;
+  }
+  if (kind_ == LighthouseModelKind::lh1 && settings_.fit_lh1_angle_bias) {
+    std::uint32_t seen = 0;
+    for (std::size_t c = 0; c < n; ++c) seen |= 1u << m[chosen_[c]].station;
+    fit_bias_ = (seen & (seen - 1)) != 0;  // two or more stations
   }
 
   int iterations = 0;
@@ -438,6 +458,8 @@ bool LightPoseSolver::attempt(std::size_t count, const Pose* prior, std::uint32_
         out.station_mean_abs_rad[k] > settings_.station_outlier_ratio * rest)
       out.inconsistent_station = true;
   }
+  out.angle_bias_fitted = fit_bias_;
+  out.angle_bias_rad = bias_;
   out.rms_rad = std::sqrt(sum / std::max(1, active_count_));
   out.ok = out.rms_rad <= settings_.max_rms_rad && pose.position.allFinite() && pose.rotation.coeffs().allFinite();
   return out.ok;

@@ -52,6 +52,14 @@ struct LightSolverSettings {
   /// Seeding with three or more stations: a fit without one station replaces
   /// the all-station fit only if its rms residual is below this fraction of it.
   double leave_out_gain = 0.3;
+  /// Lighthouse 1, two or more stations: also fit one angle bias common to
+  /// every angle (measured = model + bias), a seventh parameter. A receiver
+  /// that reads its flash starts late (vive_cal's controller: ~140 ticks,
+  /// 1.1 mrad) times every sweep from a late reference; the stations then
+  /// disagree and the fit compromises (devices/README.md). The bias is held
+  /// near zero by a prior worth one angle; the tracker feeds its running
+  /// estimate back into the angles.
+  bool fit_lh1_angle_bias = true;
 };
 
 /// The outcome of one solve.
@@ -67,6 +75,8 @@ struct LightSolution {
   std::array<int, kMaxStations> station_used{};
   bool inconsistent_station = false;  ///< one station's residuals are far above the others'
   int left_out_station = -1;          ///< the station left out to reach this fit, if any
+  bool angle_bias_fitted = false;     ///< Lighthouse 1: the common angle bias was a parameter of this fit
+  double angle_bias_rad = 0.0;        ///< ... its value (measured = model + bias)
 };
 
 enum class LighthouseModelKind : std::uint8_t { lh2, lh1 };
@@ -115,8 +125,13 @@ class LightPoseSolver {
 
   bool attempt(std::size_t count, const Pose* prior, std::uint32_t stations, LightSolution& out);
   bool seed(std::size_t n, Pose& out);
-  // LM over active_[0, active_count_); returns the final cost.
-  double refine(Pose& pose, int& iterations, double robust);
+  // LM over active_[0, active_count_); returns the final cost. N = 6: the
+  // pose; N = 7: the pose and bias_ (fit_bias_).
+  double refine(Pose& pose, int& iterations, double robust) {
+    return fit_bias_ ? refine_n<7>(pose, iterations, robust) : refine_n<6>(pose, iterations, robust);
+  }
+  template <int N>
+  double refine_n(Pose& pose, int& iterations, double robust);
   double residual(const Active& a, const LightMeasurement& m, const Pose& pose) const;
   double cost(const Pose& pose, double robust) const;
   bool visible(const LightMeasurement& m, const Pose& pose) const;
@@ -133,6 +148,8 @@ class LightPoseSolver {
   const LightMeasurement* m_ = nullptr;
   std::array<Active, kMaxMeasurements> active_{};
   int active_count_ = 0;
+  bool fit_bias_ = false;  // this attempt fits the common angle bias
+  double bias_ = 0.0;      // rad, added to every predicted angle (0 unless fit_bias_)
   std::array<double, kMaxMeasurements> scratch_{};
   std::array<int, kMaxMeasurements> chosen_{};
 };

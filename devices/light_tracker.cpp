@@ -162,7 +162,9 @@ void LightTracker::solve(std::uint64_t now, bool lh1) {
       for (int plane = 0; plane < 2; ++plane) {
         const Reading& r = readings_[st][static_cast<std::size_t>(k)][static_cast<std::size_t>(plane)];
         if (!r.have || r.ticks + window < now || r.ticks > now + window || n >= batch_.size()) continue;
-        batch_[n++] = {static_cast<int>(st), k, plane, r.angle, r.ambiguous, r.other_angle};
+        // Lighthouse 1: less the receiver's angle bias found so far (below).
+        const double bias = lh1 ? lh1_angle_bias_rad_ : 0.0;
+        batch_[n++] = {static_cast<int>(st), k, plane, r.angle - bias, r.ambiguous, r.other_angle - bias};
         newest = std::max(newest, r.ticks);
       }
   }
@@ -223,6 +225,11 @@ void LightTracker::solve(std::uint64_t now, bool lh1) {
   have_pose_ = true;
   last_ = sol;
   last_light_ticks_ = now;
+  // The receiver's Lighthouse 1 angle bias (a flash-time reference off by a
+  // fixed number of ticks) follows the fits' estimates, so later angles come
+  // corrected: about 20 solves' time constant, bounded (5 mrad: 640 ticks).
+  if (lh1 && sol.angle_bias_fitted)
+    lh1_angle_bias_rad_ = std::clamp(lh1_angle_bias_rad_ + 0.05 * sol.angle_bias_rad, -5e-3, 5e-3);
   if (!confirmed_) {
     int stations = 0;
     for (int st = 0; st < kMaxStations; ++st) stations += (sol.station_mask >> st) & 1u;

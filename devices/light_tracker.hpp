@@ -107,6 +107,9 @@ class LightTracker final : public ViveEventSink {
   const Lh1AngleDecoder& lh1_angles() const { return lh1_; }
   /// Lighthouse 1: the configuration station a cycle slot stands for (by its OOTX id once decoded, until then by mode), -1 if none.
   int lh1_station_of_slot(int slot) const { return lh1_slot_station_[static_cast<std::size_t>(slot & 1)]; }
+  /// Lighthouse 1: the receiver's common angle bias (rad; measured = model +
+  /// bias) estimated so far from two-station fits, removed from its angles.
+  double lh1_angle_bias_rad() const { return lh1_angle_bias_rad_; }
   const std::vector<BaseStation>& stations() const { return stations_; }
   /// Head frame in the model frame, from the configuration.
   const Pose& head_model() const { return head_model_; }
@@ -161,6 +164,7 @@ class LightTracker final : public ViveEventSink {
   LightSolution last_{};
   std::uint64_t last_light_ticks_ = 0;
   std::uint64_t last_solve_ticks_ = 0;
+  double lh1_angle_bias_rad_ = 0.0;
   LightTrackerCounts counts_;
 };
 

@@ -67,6 +67,7 @@ void track_device(CaptureDevices& capture, std::size_t index, const std::vector<
     if (tracker.lh1_angles().ootx_station(slot).has_calibration) d.ootx_stations.push_back(tracker.lh1_angles().ootx_station(slot));
   d.head_model = tracker.head_model();
   d.imu_model = tracker.imu_model();
+  d.lh1_angle_bias_rad = tracker.lh1_angle_bias_rad();
   out.devices.push_back(std::move(d));
 }
 

@@ -27,6 +27,7 @@ struct DevicePoses {
   std::vector<BaseStation> ootx_stations;  ///< stations whose calibration arrived by OOTX (channel, id, terms)
   bool lighthouse2 = false;                ///< the device sent Lighthouse 2 sweeps
   Pose head_model, imu_model;
+  double lh1_angle_bias_rad = 0.0;         ///< Lighthouse 1: the receiver's angle bias at the end (LightTracker)
 };
 
 struct PoseReplay {

@@ -99,11 +99,13 @@ inline Turn turn(const LightPoseSolver& model, int station_index, const BaseStat
 /// with the full one), its length 2750 + length_offset + 500 x code ticks;
 /// `data[s]` is station s's OOTX bit; pulses newest first (by falling edge).
 /// `model` is a Lighthouse 1 solver over `stations`. Without `master_seen`
-/// the first flash reaches no sensor (its sweep still does).
+/// the first flash reaches no sensor (its sweep still does). A receiver
+/// with `flash_late_ticks` reads every flash that much late (start and end).
 inline std::vector<LightPulse> lh1_cycle(const LightPoseSolver& model, const std::vector<BaseStation>& stations,
                                          const ViveConfig& c, const Pose& object_world, int cycle,
                                          std::uint32_t cycle_ticks, const std::array<bool, 2>& data,
-                                         double length_offset, bool master_seen = true) {
+                                         double length_offset, bool master_seen = true,
+                                         std::uint32_t flash_late_ticks = 0) {
   constexpr double pi = 3.14159265358979323846;
   const int count = stations.size() == 1 ? 1 : 2;
   const int phase = cycle % 4, axis = phase & 1, sweeper = count == 1 ? 0 : phase < 2 ? 1 : 0;
@@ -117,7 +119,7 @@ inline std::vector<LightPulse> lh1_cycle(const LightPoseSolver& model, const std
       if (s == 0 && !master_seen) break;
       LightPulse p;
       p.sensor = static_cast<std::uint8_t>(3 + late / 100);
-      p.start_ticks = flash_start[s] + late;
+      p.start_ticks = flash_start[s] + late + flash_late_ticks;
       p.length_ticks = length - late;
       report.push_back(p);
     }

@@ -313,6 +313,64 @@ TEST_CASE("LH1 tracker: Watchman-like flashes and sweeps of two stations give ba
   CHECK(worst_rad < 1e-3);
 }
 
+TEST_CASE("LH1 tracker: a receiver that reads its flashes late; the common angle bias is fitted and removed") {
+  // vive_cal's controller reads its flash starts ~140 ticks later than its
+  // sweeps imply (devices/README.md): every angle is then 140 ticks x pi /
+  // 400,000 = 1.1 mrad short, the two stations disagree and a pose-only fit
+  // compromises. Here the same on synthetic light with a known truth.
+  const ViveConfig config = synth::tracker_config();
+  std::array<std::array<float, 2>, 2> tilt_angle{};
+  const std::vector<BaseStation> stations = synth::lh1_stations(tilt_angle);
+  LightPoseSolver model(LighthouseModelKind::lh1, stations, config.sensor_positions, config.sensor_normals);
+  Pose truth;
+  truth.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  truth.position = Eigen::Vector3d(0.2, -0.1, 1.1);
+  const std::uint32_t late = 140;
+  struct Outcome {
+    std::size_t poses = 0;
+    double worst_m = 0.0, worst_rad = 0.0, worst_rms = 0.0, bias = 0.0;
+  };
+  auto run = [&](bool fit) {
+    LightTrackerSettings settings;
+    settings.solver.fit_lh1_angle_bias = fit;
+    PoseList out;
+    LightTracker tracker(config, stations, out, settings);
+    std::uint32_t cycle_ticks = 1000000u;
+    const int cycles = 360;
+    for (int c = 0; c < cycles; ++c, cycle_ticks += kLh1CycleTicks)
+      for (const LightPulse& p : synth::lh1_cycle(model, stations, config, truth, c, cycle_ticks, {false, false}, 380.0, true, late))
+        tracker.on_light(p);
+    Outcome o;
+    o.bias = tracker.lh1_angle_bias_rad();
+    // The last second's poses (the bias has converged by then).
+    for (std::size_t i = out.poses.size() > 120 ? out.poses.size() - 120 : 0; i < out.poses.size(); ++i) {
+      const TrackedPose& p = out.poses[i];
+      ++o.poses;
+      o.worst_m = std::max(o.worst_m, (p.model_world.position - truth.position).norm());
+      o.worst_rad = std::max(o.worst_rad, p.model_world.rotation.angularDistance(truth.rotation));
+      o.worst_rms = std::max(o.worst_rms, p.rms_rad);
+    }
+    return o;
+  };
+  const Outcome fitted = run(true), fixed = run(false);
+  std::printf("LH1 flashes read %u ticks late: bias fitted %.4f mrad (%.1f ticks), worst %.3f mm, %.3f mrad, rms %.3f mrad; "
+              "pose only: worst %.3f mm, %.3f mrad, rms %.3f mrad\n",
+              late, fitted.bias * 1e3, -fitted.bias * kLh1CycleTicks / kPi, fitted.worst_m * 1e3, fitted.worst_rad * 1e3,
+              fitted.worst_rms * 1e3, fixed.worst_m * 1e3, fixed.worst_rad * 1e3, fixed.worst_rms * 1e3);
+  REQUIRE(fitted.poses >= 100);
+  REQUIRE(fixed.poses >= 100);
+  // The bias read back: measured = model + bias, the angles short by the late ticks.
+  CHECK(fitted.bias == Approx(-static_cast<double>(late) * kPi / kLh1CycleTicks).margin(5e-5));
+  CHECK(fixed.bias == 0.0);
+  // With it the pose is as good as from a receiver with no lag (the test above: 0.07 mm, 0.3 mrad).
+  CHECK(fitted.worst_m < 2e-4);
+  CHECK(fitted.worst_rad < 1e-3);
+  CHECK(fitted.worst_rms < 5e-5);
+  // Without it the fit compromises between the stations.
+  CHECK(fixed.worst_rms > 10.0 * fitted.worst_rms);
+  CHECK(fixed.worst_rad > 2.0 * fitted.worst_rad);
+}
+
 TEST_CASE("LH1 tracker: one station alone (mode A) decodes and solves") {
   // A room with one first-generation station (mode A): one flash a cycle, no
   // skip bit, its rotors sweeping in turn every cycle. Every flash is slot 0,

@@ -17,6 +17,7 @@
 
 #include "devices/base_station.hpp"
 #include "devices/gzip_file.hpp"
+#include "devices/lh1_angles.hpp"
 #include "devices/libsurvive_log.hpp"
 #include "devices/pose_replay.hpp"
 #include "devices/station_calibration.hpp"
@@ -379,18 +380,37 @@ TEST_CASE("Every Lighthouse 1 capture with base stations: static, smooth, gravit
       // The controller's gyro reads up to 1.25 rad/s in its first two
       // seconds while its light poses move by under a millimetre: its IMU
       // starting up, left out of the stillness check (the poses are not).
-      // Its accelerometer (0.975 g at rest) points 2.35 deg from the solved
-      // up, the same with every flash time reference tried: a tilt of its
-      // IMU that the configuration does not carry (trackref_from_imu has no
-      // rotation). It misses the 2 deg of the issue; bounded at 3 deg here.
+      // Its accelerometer (0.975 g at rest) points 2.39 deg from the solved
+      // up: the light's up is firm (each station alone gives 2.2 deg too, the
+      // fit leaves 0.05-0.08 mrad, a flash reference 140 ticks either way
+      // moves it by under 0.1 deg) and the accelerometer is steady (2.36-2.41
+      // deg in every second), so it is the accelerometer's own offset or tilt
+      // that its factory calibration does not remove (devices/README.md). It
+      // misses the 2 deg of the issue; bounded at 3 deg here.
       const bool controller = d.serial == "LHR-FFEFF945";
       const std::vector<double> mean =
           check_still_device(name, replay.value, d, 500, controller ? 2.5 : 0.0, controller ? 3.0 : 2.0);
       // A station whose angles were misread (a wrong time reference gave
-      // 1.4 mrad) would stand out; these fits leave 0.03 to 0.6 mrad.
+      // 1.4 mrad; the controller's late flash reference 0.41 / 0.54 before
+      // its angle bias was fitted) would stand out; these fits leave 0.02 to
+      // 0.28 mrad.
       for (double m : mean) {
         CHECK(m > 0.0);
-        CHECK(m < 0.8e-3);
+        CHECK(m < 0.4e-3);
+      }
+      // The receiver's common angle bias (LightSolverSettings::fit_lh1_angle_bias),
+      // in ticks of the flash reference: the controller reads its flash starts
+      // ~140 ticks late, which a scan of fixed references found before (its
+      // residual was least 140 ticks earlier); the headset and the tracker
+      // read them where their sweeps say (a few ticks).
+      const double late_ticks = -d.lh1_angle_bias_rad * kLh1CycleTicks / 3.14159265358979;
+      std::printf("%s %s: Lighthouse 1 angle bias %.3f mrad, flash reference %.1f ticks late\n", name, d.serial.c_str(),
+                  d.lh1_angle_bias_rad * 1e3, late_ticks);
+      if (controller) {
+        CHECK(late_ticks > 110.0);
+        CHECK(late_ticks < 190.0);
+      } else {
+        CHECK(std::fabs(late_ticks) < 25.0);
       }
     }
   }
@@ -405,14 +425,16 @@ TEST_CASE("Lighthouse 1 with one station alone: each station of both rooms gives
   // hold still (p95 spread under 5 mm). Against the two-station poses, one station fixes the bearing
   // well but the depth only from the device's apparent size: the 32-sensor
   // headset stays within millimetres, the controller and the small tracker
-  // move by centimetres along the station's line of sight (measured: headset
-  // 0.45 / 4.6 mm and 0.09 / 0.14 deg; controller 31 / 37 mm, 2.9 / 2.5 deg;
-  // tracker 0.95 / 110 mm, 0.89 / 2.4 deg, for station mode 1 / mode 2).
+  // move by centimetres along the station's line of sight (measured, p95:
+  // headset 0.95 / 5.1 mm and 0.08 / 0.12 deg; controller 37 / 41 mm, 0.37 /
+  // 0.37 deg; tracker 1.8 / 111 mm, 0.94 / 2.35 deg, for station mode 1 /
+  // mode 2). Before the controller's angle bias was fitted its two-station
+  // orientation was 2.7-3.1 deg from either station's alone.
   struct Bound {
     const char* serial;
     double position_m, rotation_deg;
   };
-  const Bound bounds[] = {{"LHR-D8EC5307", 0.008, 0.4}, {"LHR-FFEFF945", 0.05, 4.0}, {"LHR-01B7ABC0", 0.15, 3.5}};
+  const Bound bounds[] = {{"LHR-D8EC5307", 0.008, 0.25}, {"LHR-FFEFF945", 0.05, 0.6}, {"LHR-01B7ABC0", 0.15, 3.0}};
   int compared = 0;
   for (const char* name : {"vive_cal", "wireless-tracker"}) {
     const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
