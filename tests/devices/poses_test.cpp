@@ -382,8 +382,8 @@ TEST_CASE("Every Lighthouse 1 capture with base stations: static, smooth, gravit
       // starting up, left out of the stillness check (the poses are not).
       // Its accelerometer (0.975 g at rest) points 2.39 deg from the solved
       // up: the light's up is firm (each station alone gives 2.2 deg too, the
-      // fit leaves 0.05-0.08 mrad, a flash reference 140 ticks either way
-      // moves it by under 0.1 deg) and the accelerometer is steady (2.36-2.41
+      // fit leaves 0.05-0.08 mrad, fitting its late flash reference moved it
+      // by 0.04 deg) and the accelerometer is steady (2.36-2.41
       // deg in every second), so it is the accelerometer's own offset or tilt
       // that its factory calibration does not remove (devices/README.md). It
       // misses the 2 deg of the issue; bounded at 3 deg here.
