@@ -348,13 +348,16 @@ def with_distance(point, distance_m):
         * (distance_m / np.hypot(point[0], point[2])) + np.array([0.0, point[1], 0.0])
 
 
-def person_takes(person, height, style, seed, repeats_single, two_cases=None, touch_range=None):
+def person_takes(person, height, style, seed, repeats_single, two_cases=None, touch_range=None,
+                 touch_scaled=True):
     """All takes of one person; two_cases None means every ordered pair of the grid.
 
     touch_range (lo, hi), metres at 1.70 m: every touching target gets a distance
     drawn per take (its own random stream, so the motions' draws stay as without
     it), scaled with the body size; the two targets of a pair differ by at least
     MIN_PAIR_DISTANCE_GAP_M (scaled). None keeps the fixed grids (the test people's).
+    touch_scaled False: the range and the gap in metres for every body size, as
+    the fixed grids are (targets placed in the world, whoever touches them).
     """
     body = Body(height)
     pid = int(round(height * 100))
@@ -378,7 +381,8 @@ def person_takes(person, height, style, seed, repeats_single, two_cases=None, to
         for k, targets in enumerate(jobs):
             if touching and touch_range is not None:
                 d = drawn_touch_distances(np.random.default_rng([seed, pid, cid, k, 4242]), len(targets),
-                                          touch_range, body.s, MIN_PAIR_DISTANCE_GAP_M)
+                                          touch_range, body.s if touch_scaled else 1.0,
+                                          MIN_PAIR_DISTANCE_GAP_M)
                 targets = [with_distance(t, di) for t, di in zip(targets, d)]
             rng = np.random.default_rng([seed, pid, cid, k])
             out.append((f'{person}-{category}-{k:03d}',
@@ -434,6 +438,8 @@ def main(argv=None):
                    help='LO,HI metres (at 1.70 m, scaled with body size): touching targets of the training '
                         'people at distances drawn per take (issue 16); default: the fixed 0.40/0.50 and 0.45 m '
                         'grids. The test people always keep the fixed grids.')
+    p.add_argument('--touch-distances-unscaled', action='store_true',
+                   help='--touch-distances in metres for every body size (not scaled with it)')
     a = p.parse_args(argv)
     start = time.time()
     people = [('train-170', TRAIN_HEIGHT_M, TRAINING_STYLE, 'train', a.repeats, a.two_cases)]
@@ -447,7 +453,8 @@ def main(argv=None):
         folder = os.path.join(a.out, split, name)
         os.makedirs(folder, exist_ok=True)
         takes = person_takes(name, h, style, a.seed, reps, two,
-                             a.touch_distances if split == 'train' else None)
+                             a.touch_distances if split == 'train' else None,
+                             not a.touch_distances_unscaled)
         for i, (take_name, take) in enumerate(takes):
             write_take(take, os.path.join(folder, take_name + '.csv'))
             if i % 50 == 0 or i == len(takes) - 1:

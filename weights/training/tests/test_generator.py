@@ -161,19 +161,19 @@ class DrawnTouchDistances(unittest.TestCase):
     """Issue 16: touching targets at distances drawn per take (--touch-distances)."""
     RANGE = (0.30, 0.60)
 
-    def takes(self, height=1.40, seed=1, touch_range=RANGE):
-        return g.person_takes('train-x', height, g.TRAINING_STYLE, seed, 1, 6, touch_range)
+    def takes(self, height=1.40, seed=1, touch_range=RANGE, scaled=True):
+        return g.person_takes('train-x', height, g.TRAINING_STYLE, seed, 1, 6, touch_range, scaled)
 
     @staticmethod
     def horizontal(p):
         return float(np.hypot(p[0], p[2]))
 
     def test_distances_within_range_and_pairs_differ(self):
-        for height in (1.40, 2.00):
-            s = height / 1.70
+        for height, scaled in ((1.40, True), (2.00, True), (1.40, False), (2.00, False)):
+            s = height / 1.70 if scaled else 1.0
             lo, hi = self.RANGE[0] * s, self.RANGE[1] * s
             seen = []
-            for name, take in self.takes(height):
+            for name, take in self.takes(height, scaled=scaled):
                 targets = np.array(take.extra['targets'].split(), float).reshape(-1, 3)
                 if not take.touching:
                     continue
