@@ -2,11 +2,12 @@
 // One session through two builds of `deixis retarget`: the host's (x86-64,
 // run natively: the reference) and this cross build's (aarch64, run through
 // the emulator). The avatar's effectors and the network's outputs must agree
-// within 2e-4 on every frame (issue 17; 1e-4 until the x86 AVX-512 gating
-// added its softmax in another order and the features' dots were
-// regrouped, when the main job and the official right checkpoint measured
-// 1.08e-4 and 1.24e-4: a last-bit difference carried by the autoregressive
-// window, as between two x86-64 builds, cmake/README-aarch64.md).
+// within 2e-4 on every frame (issue 17; 1e-4 until the features' dots were
+// regrouped into lanes, which GCC contracts into fmas on aarch64 and not on
+// x86-64: measured 1.10e-4 on the main job and 1.25e-4 with the official
+// left checkpoint, the same with the AVX-512 gating's sum in softmax6's
+// order: a last-bit difference carried by the autoregressive window, as
+// between two x86-64 builds, cmake/README-aarch64.md).
 //
 // The solved skeleton (ik_ columns) is reported, not held to a bound: each
 // warm-started solve stops anywhere within the solver's tolerance and may or
