@@ -60,7 +60,9 @@ void usage(std::FILE* out) {
                "  calibrate  base-station poses from one device lying still (a tracker or the headset):\n"
                "           the first still segment of N s (default 3) of the device SERIAL (default the\n"
                "           first with light); world origin at the device, z up from its accelerometer,\n"
-               "           y its forward axis on the floor; calibration terms from the stations' OOTX,\n"
+               "           y its forward axis on the floor; Lighthouse 2 stations by channel, or for a\n"
+               "           device that saw only Lighthouse 1 light, its stations by mode; calibration\n"
+               "           terms from the stations' OOTX,\n"
                "           else FILE.json (default CAPTURE.json if it exists); OUT.json is the format\n"
                "           --stations reads; --from: the segment starts S s or more into the capture.\n"
                "           --live: from the connected device (N s still, plus up to\n"
@@ -559,9 +561,9 @@ void print_calibration(const StationCalibration& c, const std::string& out) {
               c.up_model.y(), c.up_model.z(), c.forward_from_y ? "+y" : "-z");
   for (const CalibratedStation& s : c.stations) {
     const Pose& p = s.station.station_world;
-    std::printf("  channel %2d id %10u: position (%.4f, %.4f, %.4f) m, %d of %d solves kept, spread %.2f mm / %.3f deg, "
+    std::printf("  %s %2d id %10u: position (%.4f, %.4f, %.4f) m, %d of %d solves kept, spread %.2f mm / %.3f deg, "
                 "residual %.3f mrad, fcal from %s\n",
-                s.station.channel, static_cast<unsigned>(s.station.id), p.position.x(), p.position.y(), p.position.z(),
+                c.lighthouse1 ? "mode" : "channel", s.station.channel, static_cast<unsigned>(s.station.id), p.position.x(), p.position.y(), p.position.z(),
                 s.kept, s.solves, s.spread_m * 1e3, s.spread_rad * 180.0 / 3.14159265358979323846,
                 s.mean_rms_rad * 1e3, s.calibration_from_ootx ? "OOTX" : "the .json");
   }
@@ -631,7 +633,7 @@ int run_calibrate_live(const std::string& serial, const std::string& stations_pa
   }
   const StationCalibrationResult res = rec.solve(fallback);
   if (!res) return calibration_exit(res);
-  if (deixis::Status st = write_stations_file(calibrated_stations(res.value), out); !st) {
+  if (deixis::Status st = write_stations_file(calibrated_stations(res.value), out, res.value.lighthouse1 ? 1 : 2); !st) {
     std::fprintf(stderr, "deixis devices calibrate: %s\n", st.message().c_str());
     return 1;
   }
@@ -676,7 +678,7 @@ int run_calibrate(int argc, char** argv) {
   if (live) return run_calibrate_live(serial, stations_path, out, settings);
   const StationCalibrationResult res = calibrate_from_capture(capture, serial, stations_path, settings);
   if (!res) return calibration_exit(res);
-  if (deixis::Status st = write_stations_file(calibrated_stations(res.value), out); !st) {
+  if (deixis::Status st = write_stations_file(calibrated_stations(res.value), out, res.value.lighthouse1 ? 1 : 2); !st) {
     std::fprintf(stderr, "deixis devices calibrate: %s\n", st.message().c_str());
     return 1;
   }

@@ -127,7 +127,46 @@ void StationCalibrationRecorder::on_imu(const ImuSample& s) {
 }
 
 void StationCalibrationRecorder::on_light(const LightPulse& p) {
-  if (p.channel >= kLh2Channels) return;  // Lighthouse 1: not calibrated here
+  if (p.channel == 255) {  // Lighthouse 1: flashes and sweeps by cycle slot
+    const std::size_t n = lh1_.on_pulse(p, lh1_events_);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Lh1Event& e = lh1_events_[i];
+      const auto slot = static_cast<std::size_t>(e.slot & 1);
+      if (e.kind == Lh1Event::Kind::sweep) {
+        const int raw = e.sensor;
+        const int sensor = raw < static_cast<int>(raw_to_model_.size()) ? raw_to_model_[static_cast<std::size_t>(raw)] : -1;
+        if (sensor < 0 || sensor >= sensor_count_) continue;
+        lh1_slots_seen_ |= 1u << slot;
+        Reading& r = lh1_readings_[slot][static_cast<std::size_t>(sensor)][static_cast<std::size_t>(e.axis)];
+        r.have = true;
+        r.ticks = clock_.unwrap(e.ticks);
+        r.plane = e.axis;
+        r.angle = r.other_angle = e.angle;
+        r.ambiguous = false;
+      } else if (e.kind == Lh1Event::Kind::flash && e.cycle_start) {
+        // Each cycle: every slot's angles of its last sweeps of both rotors (a
+        // station sweeps each rotor every fourth cycle with two stations).
+        const std::uint64_t now = clock_.unwrap(e.ticks);
+        const auto window = static_cast<std::uint64_t>(settings_.window_turns * 4.0 * kLh1CycleTicks);
+        for (int st = 0; st < 2; ++st) {
+          if (!((lh1_slots_seen_ >> st) & 1u)) continue;
+          Batch b;
+          b.lh1 = true;
+          b.channel = st;
+          b.host_ns = host_ns_;
+          for (int k = 0; k < sensor_count_; ++k)
+            for (int axis = 0; axis < 2; ++axis) {
+              const Reading& r = lh1_readings_[static_cast<std::size_t>(st)][static_cast<std::size_t>(k)][static_cast<std::size_t>(axis)];
+              if (!r.have || r.ticks + window < now || r.ticks > now + window) continue;
+              b.m.push_back({st, k, axis, r.angle, false, r.angle});
+            }
+          if (static_cast<int>(b.m.size()) >= settings_.solver.min_measurements) batches_.push_back(std::move(b));
+        }
+      }
+    }
+    return;
+  }
+  if (p.channel >= kLh2Channels) return;
   Lh2Angle a;
   if (!angles_.on_sweep(p, a)) return;
   const int raw = p.sensor;
@@ -163,6 +202,13 @@ std::uint32_t StationCalibrationRecorder::channels_with_ootx() const {
   return m;
 }
 
+std::uint32_t StationCalibrationRecorder::lh1_slots_with_ootx() const {
+  std::uint32_t m = 0;
+  for (int s = 0; s < 2; ++s)
+    if (lh1_.ootx_station(s).has_calibration) m |= 1u << s;
+  return m;
+}
+
 double StationCalibrationRecorder::seconds() const {
   return have_first_host_ ? static_cast<double>(host_ns_ - first_host_ns_) * 1e-9 : 0.0;
 }
@@ -179,7 +225,11 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
     return res;
   };
   if (imu_.empty()) return fail(CalibrationFailure::no_imu, config_.serial + ": no IMU samples (gravity defines up)");
-  if (channels_seen_ == 0) return fail(CalibrationFailure::no_station, config_.serial + ": no Lighthouse 2 station seen");
+  if (channels_seen_ == 0 && lh1_slots_seen_ == 0)
+    return fail(CalibrationFailure::no_station, config_.serial + ": no base station's light seen");
+  // Lighthouse 2 when the device saw any; else its Lighthouse 1 stations.
+  const bool lh1 = channels_seen_ == 0;
+  out.lighthouse1 = lh1;
 
   // Still blocks (host time), then the first run of them that lasts
   // still_seconds and starts once light has been seen.
@@ -247,19 +297,23 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
   out.head_model = axes_pose(config_.head);
   out.up_model = (imu_model.rotation * (accel / std::max(1, na))).normalized();
 
-  // Stations: one per channel seen, with calibration from OOTX or the fallback.
-  std::vector<BaseStation> solver_stations(kLh2Channels);
+  // Stations: Lighthouse 2, one per channel seen; Lighthouse 1, one per cycle
+  // slot seen (its mode from its OOTX, else 1 for the first flash and 2 for
+  // the second, the tracker's reading). Calibration from OOTX or the fallback.
+  const int slots = lh1 ? 2 : kLh2Channels;
+  const std::uint32_t seen_mask = lh1 ? lh1_slots_seen_ : channels_seen_;
+  std::vector<BaseStation> solver_stations(static_cast<std::size_t>(slots));
   std::array<bool, kLh2Channels> from_ootx{};
-  for (int c = 0; c < kLh2Channels; ++c) {
+  for (int c = 0; c < slots; ++c) {
     BaseStation& s = solver_stations[static_cast<std::size_t>(c)];
-    s.channel = c;
+    const BaseStation& ootx = lh1 ? lh1_.ootx_station(c) : angles_.ootx_station(c);
+    s.channel = lh1 ? (ootx.has_calibration ? ootx.channel : c + 1) : c;
     s.has_pose = true;  // the station's own frame: the solve gives the device in it
-    const BaseStation* file = find_station(fallback, c);
+    const BaseStation* file = find_station(fallback, s.channel);
     if (file) {
       s.id = file->id;
       s.index = file->index;
     }
-    const BaseStation& ootx = angles_.ootx_station(c);
     if (ootx.has_calibration) {
       s.calibration = ootx.calibration;
       s.has_calibration = true;
@@ -271,20 +325,22 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
       s.has_calibration = true;
     }
   }
+  const LighthouseModelKind kind = lh1 ? LighthouseModelKind::lh1 : LighthouseModelKind::lh2;
   LightSolverSettings ss = settings_.solver;
   ss.min_seed_stations = 1;
-  LightPoseSolver solver(LighthouseModelKind::lh2, solver_stations, config_.sensor_positions, config_.sensor_normals, ss);
+  LightPoseSolver solver(kind, solver_stations, config_.sensor_positions, config_.sensor_normals, ss);
   LightSolverSettings fs = ss;
   fs.max_iterations = 500;
-  LightPoseSolver final_solver(LighthouseModelKind::lh2, solver_stations, config_.sensor_positions, config_.sensor_normals, fs);
+  LightPoseSolver final_solver(kind, solver_stations, config_.sensor_positions, config_.sensor_normals, fs);
 
   std::vector<CalibratedStation> solved;
-  for (int c = 0; c < kLh2Channels; ++c) {
-    if (!((channels_seen_ >> c) & 1u)) continue;
+  for (int c = 0; c < slots; ++c) {
+    if (!((seen_mask >> c) & 1u)) continue;
     const BaseStation& st = solver_stations[static_cast<std::size_t>(c)];
+    const std::string label =
+        lh1 ? "Lighthouse 1 slot " + std::to_string(c) + " (mode " + std::to_string(st.channel) + ")" : "channel " + std::to_string(c);
     if (!st.has_calibration) {
-      out.notes.push_back("channel " + std::to_string(c) +
-                          ": skipped, no calibration terms (its OOTX did not complete and the fallback file has none)");
+      out.notes.push_back(label + ": skipped, no calibration terms (its OOTX did not complete and the fallback file has none)");
       continue;
     }
     std::vector<Pose> station_model;
@@ -295,7 +351,7 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
     // Every unambiguous angle of the segment per (sensor, plane), for the final fit.
     std::vector<std::vector<double>> per_angle(static_cast<std::size_t>(2 * sensor_count_));
     for (const Batch& b : batches_) {
-      if (b.channel != c || b.host_ns < seg_begin || b.host_ns >= seg_end) continue;
+      if (b.lh1 != lh1 || b.channel != c || b.host_ns < seg_begin || b.host_ns >= seg_end) continue;
       for (const LightMeasurement& m : b.m)
         if (!m.ambiguous) per_angle[static_cast<std::size_t>(2 * m.sensor + m.plane)].push_back(m.angle);
       LightSolution sol;
@@ -309,14 +365,13 @@ StationCalibrationResult StationCalibrationRecorder::solve(const std::vector<Bas
       rms.push_back(sol.rms_rad);
     }
     if (static_cast<int>(station_model.size()) < settings_.min_solves) {
-      out.notes.push_back("channel " + std::to_string(c) + ": skipped, " + std::to_string(station_model.size()) +
+      out.notes.push_back(label + ": skipped, " + std::to_string(station_model.size()) +
                           " solves in the still segment (fewer than " + std::to_string(settings_.min_solves) + ")");
       continue;
     }
     const Averaged avg = robust_average(station_model, rms, settings_);
     if (avg.kept < settings_.min_solves) {
-      out.notes.push_back("channel " + std::to_string(c) + ": skipped, solves disagree (" + std::to_string(avg.kept) +
-                          " consistent)");
+      out.notes.push_back(label + ": skipped, solves disagree (" + std::to_string(avg.kept) + " consistent)");
       continue;
     }
     // The device is still: one fit of the segment's median angle per (sensor,
@@ -386,8 +441,9 @@ std::vector<BaseStation> calibrated_stations(const StationCalibration& c) {
   return out;
 }
 
-std::string stations_file_text(const std::vector<BaseStation>& stations) {
-  std::string s = "\"lighthouse-gen\":\"2\",\n\"written-by\":\"deixis devices calibrate\"\n";
+std::string stations_file_text(const std::vector<BaseStation>& stations, int generation) {
+  std::string s = "\"lighthouse-gen\":\"" + std::to_string(generation == 1 ? 1 : 2) +
+                  "\",\n\"written-by\":\"deixis devices calibrate\"\n";
   char b[512];
   for (const BaseStation& st : stations) {
     const Pose& p = st.station_world;
@@ -412,8 +468,8 @@ std::string stations_file_text(const std::vector<BaseStation>& stations) {
   return s;
 }
 
-Status write_stations_file(const std::vector<BaseStation>& stations, const std::string& path) {
-  return write_file_atomically(path, stations_file_text(stations));
+Status write_stations_file(const std::vector<BaseStation>& stations, const std::string& path, int generation) {
+  return write_file_atomically(path, stations_file_text(stations, generation));
 }
 
 namespace {
@@ -436,7 +492,7 @@ bool record_device(CaptureDevices& capture, std::size_t index, const std::string
     rec.begin_report(r.time_ns);
     driver.handle_input(r, rec);
   }
-  if (serial.empty() && rec.channels_seen() == 0) return false;  // no light: look at the next device
+  if (serial.empty() && rec.channels_seen() == 0 && rec.lh1_slots_seen() == 0) return false;  // no light: the next device
   out = rec.solve(fallback);
   return true;
 }
@@ -480,7 +536,7 @@ StationCalibrationResult calibrate_from_capture(const std::string& capture_path,
   if (!done) {
     std::string why = capture_path + ": ";
     if (serial.empty()) {
-      why += "no device with a light-sensor configuration and Lighthouse 2 light";
+      why += "no device with a light-sensor configuration and base stations' light";
     } else {
       why += "no device with serial '" + serial + "'";
       if (!seen.empty()) {

@@ -29,6 +29,7 @@
 
 #include "base_station.hpp"
 #include "io/status.hpp"
+#include "lh1_angles.hpp"
 #include "lh2_angles.hpp"
 #include "light_solver.hpp"
 #include "sweep_reading.hpp"
@@ -72,7 +73,11 @@ struct CalibratedStation {
 
 struct StationCalibration {
   std::string serial, model_number;
-  std::vector<CalibratedStation> stations;  ///< in channel order
+  /// Lighthouse 1 stations (the device saw no Lighthouse 2 light): each
+  /// station's `channel` is its mode (its OOTX's, else 1 for the cycle's
+  /// first flash and 2 for the second), as the tracker reads them.
+  bool lighthouse1 = false;
+  std::vector<CalibratedStation> stations;  ///< in channel (Lighthouse 1: slot) order
   double segment_start_s = 0.0, segment_end_s = 0.0;  ///< host seconds from the first report
   Eigen::Vector3d up_model = Eigen::Vector3d::UnitZ();  ///< measured up, model frame
   Pose head_world;                ///< the device's head frame in the new world (origin zero)
@@ -106,6 +111,9 @@ class StationCalibrationRecorder final : public ViveEventSink {
   std::uint32_t channels_seen() const { return channels_seen_; }
   /// Channels whose OOTX packet has completed.
   std::uint32_t channels_with_ootx() const;
+  /// Lighthouse 1 cycle slots whose sweeps were seen (bit s: slot s), and those whose OOTX completed.
+  std::uint32_t lh1_slots_seen() const { return lh1_slots_seen_; }
+  std::uint32_t lh1_slots_with_ootx() const;
   /// Host seconds covered so far.
   double seconds() const;
 
@@ -116,7 +124,8 @@ class StationCalibrationRecorder final : public ViveEventSink {
  private:
   using Reading = SweepReading;
   struct Batch {
-    int channel = 0;
+    bool lh1 = false;
+    int channel = 0;  // Lighthouse 1: the slot
     std::uint64_t host_ns = 0;
     std::vector<LightMeasurement> m;
   };
@@ -131,6 +140,10 @@ class StationCalibrationRecorder final : public ViveEventSink {
   int sensor_count_ = 0;
   Lh2AngleDecoder angles_;
   std::vector<std::array<std::array<Reading, 2>, kMaxSensors>> readings_;  // [channel][sensor][plane]
+  Lh1AngleDecoder lh1_;
+  Lh1AngleDecoder::Events lh1_events_{};
+  std::array<std::array<std::array<Reading, 2>, kMaxSensors>, 2> lh1_readings_{};  // [slot][sensor][rotor]
+  std::uint32_t lh1_slots_seen_ = 0;
   std::vector<Batch> batches_;
   std::vector<Imu> imu_;
   std::uint32_t channels_seen_ = 0;
@@ -149,11 +162,12 @@ StationCalibrationResult calibrate_from_capture(const std::string& capture_path,
                                                 const StationCalibrationSettings& settings = {});
 
 /// The stations as libsurvive configuration text ("lighthouseN" blocks, pose
-/// x y z qw qx qy qz), which parse_libsurvive_config reads back.
-std::string stations_file_text(const std::vector<BaseStation>& stations);
+/// x y z qw qx qy qz), which parse_libsurvive_config reads back;
+/// `generation` is written as "lighthouse-gen" (the reader ignores it).
+std::string stations_file_text(const std::vector<BaseStation>& stations, int generation = 2);
 
 /// Writes stations_file_text atomically (io/file_io.hpp).
-Status write_stations_file(const std::vector<BaseStation>& stations, const std::string& path);
+Status write_stations_file(const std::vector<BaseStation>& stations, const std::string& path, int generation = 2);
 
 /// The stations of a calibration, as a BaseStation list.
 std::vector<BaseStation> calibrated_stations(const StationCalibration& c);

@@ -311,10 +311,10 @@ TEST_CASE("deixis devices calibrate: usage, errors and a stations file that repl
                                 (vive / "tracker-gen2-wired-buttons.pcap.gz").string());
   CHECK(short_capture.status == 1);
   CHECK_THAT(short_capture.out, Catch::Contains("no still segment of 60.00 s"));
-  // A Lighthouse 1 device: no station this calibration can use: 1.
+  // A Lighthouse 1 device whose stations sent no complete OOTX and have no terms in the .json: 1, saying so.
   const Run lh1 = run("devices calibrate --device LHR-A824C054 " + out.string() + " " + (vive / "index-lhv1.pcap.gz").string());
   CHECK(lh1.status == 1);
-  CHECK_THAT(lh1.out, Catch::Contains("no Lighthouse 2 station seen"));
+  CHECK_THAT(lh1.out, Catch::Contains("Lighthouse 1 slot 0 (mode 1): skipped, no calibration terms"));
   // libsurvive's event log of the same session: no IMU, so no up: 1.
   const Run log = run("devices calibrate " + out.string() + " " + (vive / "tracker-cal-attempt.rec.gz").string());
   CHECK(log.status == 1);
@@ -328,6 +328,17 @@ TEST_CASE("deixis devices calibrate: usage, errors and a stations file that repl
   const Run replay = run("devices replay --poses " + poses.string() + " --stations " + out.string() + " " + capture.string());
   INFO(replay.out);
   CHECK(replay.status == 0);
+  CHECK(fs::exists(poses));
+  // Lighthouse 1: vive_cal's headset calibrates its room's two stations by mode, and replay takes the file.
+  fs::remove(poses);
+  const fs::path vive_cal = vive / "vive_cal.pcap.gz";
+  const Run r1 = run("devices calibrate --device LHR-D8EC5307 " + out.string() + " " + vive_cal.string());
+  INFO(r1.out);
+  REQUIRE(r1.status == 0);
+  CHECK_THAT(r1.out, Catch::Contains("mode  1 id") && Catch::Contains("mode  2 id") && Catch::Contains("2 stations written to"));
+  const Run replay1 = run("devices replay --poses " + poses.string() + " --stations " + out.string() + " " + vive_cal.string());
+  INFO(replay1.out);
+  CHECK(replay1.status == 0);
   CHECK(fs::exists(poses));
   fs::remove_all(dir);
 }

@@ -781,6 +781,130 @@ TEST_CASE("deixis's own base-station calibration agrees with libsurvive's .json 
   }
 }
 
+TEST_CASE("deixis's own calibration of Lighthouse 1 stations agrees with libsurvive's .json (both rooms, each device)") {
+  // The same step as above on first-generation light (per cycle slot, the
+  // Lighthouse 1 model): each still device of vive_cal and wireless-tracker
+  // calibrates its room's two stations; compared with the .json as the
+  // Lighthouse 2 captures are (two stations: the device's position is the
+  // third point of alignment (a)).
+  struct Case {
+    const char* capture;
+    const char* serial;
+  };
+  for (const Case c : {Case{"vive_cal", "LHR-D8EC5307"}, Case{"vive_cal", "LHR-FFEFF945"},
+                       Case{"wireless-tracker", "LHR-01B7ABC0"}}) {
+    INFO(c.capture << " " << c.serial);
+    const std::string capture = (kVive / (std::string(c.capture) + ".pcap.gz")).string();
+    const StationCalibrationResult cal = calibrate_from_capture(capture, c.serial, "", {});
+    INFO(cal.status.message());
+    REQUIRE(cal);
+    CHECK(cal.value.lighthouse1);
+    CHECK(cal.value.head_world.position.norm() < 1e-9);
+    auto json = load_libsurvive_config(capture + ".json");
+    REQUIRE(json);
+    // Both slots, named by their OOTX: mode 1 and 2, the .json's ids for those modes.
+    REQUIRE(cal.value.stations.size() == 2);
+    std::vector<const BaseStation*> ours, theirs;
+    for (const CalibratedStation& st : cal.value.stations) {
+      CHECK(st.calibration_from_ootx);
+      const BaseStation* j = find_station(json.value, st.station.channel);
+      REQUIRE(j);
+      CHECK(j->id == st.station.id);
+      ours.push_back(&st.station);
+      theirs.push_back(j);
+    }
+    CHECK(ours[0]->channel == 1);
+    CHECK(ours[1]->channel == 2);
+    // Alignment-free: the distance and relative orientation of the two stations.
+    const double d_ours = (ours[0]->station_world.position - ours[1]->station_world.position).norm();
+    const double d_json = (theirs[0]->station_world.position - theirs[1]->station_world.position).norm();
+    const double rel = angle_between(ours[0]->station_world.rotation.conjugate() * ours[1]->station_world.rotation,
+                                     theirs[0]->station_world.rotation.conjugate() * theirs[1]->station_world.rotation);
+    // Poses of the whole capture with our stations and with the .json's.
+    const fs::path file = fs::temp_directory_path() / ("deixis_lh1_calibration_" + std::string(c.serial) + ".json");
+    REQUIRE(write_stations_file(calibrated_stations(cal.value), file.string(), 1));
+    const auto with_ours = replay_poses(capture, file.string());
+    fs::remove(file);
+    REQUIRE(with_ours);
+    const auto& with_json = replay_with_json(capture);
+    REQUIRE(with_json);
+    const DevicePoses *dev_ours = nullptr, *dev_json = nullptr;
+    for (const DevicePoses& d : with_ours.value.devices)
+      if (d.serial == c.serial) dev_ours = &d;
+    for (const DevicePoses& d : with_json.value.devices)
+      if (d.serial == c.serial) dev_json = &d;
+    REQUIRE(dev_ours);
+    REQUIRE(dev_json);
+    // The device's head pose in the .json's world: median position, mean orientation of its light poses.
+    Pose head_json;
+    {
+      std::vector<double> xs, ys, zs;
+      Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+      const TrackedPose* first = nullptr;
+      for (const TrackedPose& p : dev_json->poses)
+        if (p.kind == TrackedPose::Kind::light) {
+          xs.push_back(p.head_world.position.x());
+          ys.push_back(p.head_world.position.y());
+          zs.push_back(p.head_world.position.z());
+          if (!first) first = &p;
+          sum += (first->head_world.rotation.dot(p.head_world.rotation) < 0 ? -1.0 : 1.0) * p.head_world.rotation.coeffs();
+        }
+      REQUIRE(first);
+      head_json.position = Eigen::Vector3d(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
+      head_json.rotation.coeffs() = sum.normalized();
+    }
+    // (a) by the stations and the device's position; (b) through the device's own pose.
+    const Pose json_from_ours = fit_rigid({ours[0]->station_world.position, ours[1]->station_world.position, cal.value.head_world.position},
+                                          {theirs[0]->station_world.position, theirs[1]->station_world.position, head_json.position});
+    const Pose json_from_ours_device = head_json * inverse_pose(cal.value.head_world);
+    double worst_p = 0.0, worst_q = 0.0;
+    for (std::size_t i = 0; i < 2; ++i) {
+      const Pose mapped = json_from_ours * ours[i]->station_world;
+      worst_p = std::max(worst_p, (mapped.position - theirs[i]->station_world.position).norm());
+      worst_q = std::max(worst_q, angle_between(mapped.rotation, theirs[i]->station_world.rotation));
+    }
+    const double tilt = std::acos(std::min(1.0, (json_from_ours.rotation * Eigen::Vector3d::UnitZ()).z())) * kDeg;
+    std::map<std::pair<int, std::uint64_t>, const TrackedPose*> reference;
+    for (const TrackedPose& p : dev_json->poses) reference[{static_cast<int>(p.kind), p.device_ticks}] = &p;
+    std::vector<double> dp_a, dq_a, dp_b, dq_b;
+    for (const TrackedPose& p : dev_ours->poses) {
+      auto it = reference.find({static_cast<int>(p.kind), p.device_ticks});
+      if (it == reference.end() || p.kind != TrackedPose::Kind::light) continue;
+      const Pose a = json_from_ours * p.head_world, b = json_from_ours_device * p.head_world;
+      dp_a.push_back((a.position - it->second->head_world.position).norm());
+      dq_a.push_back(angle_between(a.rotation, it->second->head_world.rotation));
+      dp_b.push_back((b.position - it->second->head_world.position).norm());
+      dq_b.push_back(angle_between(b.rotation, it->second->head_world.rotation));
+    }
+    REQUIRE(dp_a.size() > 300);
+    std::printf("LH1 calibration %s %s: still %.2f-%.2f s; station-to-station distance %.1f mm off, relative orientation "
+                "%.2f deg; (a) stations within %.1f mm, %.2f deg, up vs libsurvive's %.2f deg, light poses (%zu matched) "
+                "median %.2f mm, %.3f deg; (b) by the device: p95 %.2f mm, %.3f deg (max %.2f mm, %.3f deg)\n",
+                c.capture, c.serial, cal.value.segment_start_s, cal.value.segment_end_s, std::fabs(d_ours - d_json) * 1e3,
+                rel * kDeg, worst_p * 1e3, worst_q * kDeg, tilt, dp_a.size(), percentile(dp_a, 0.5) * 1e3,
+                percentile(dq_a, 0.5) * kDeg, percentile(dp_b, 0.95) * 1e3, percentile(dq_b, 0.95) * kDeg,
+                percentile(dp_b, 1.0) * 1e3, percentile(dq_b, 1.0) * kDeg);
+    // Measured: the headset (32 sensors, 0.03 mrad fits) within 0.7 mm and
+    // 0.12 deg station to station; the controller 37 mm, 0.54 deg; the small
+    // tracker 95 mm, 2.6 deg: its view of station 2 alone puts it 11 cm off
+    // along the line of sight (the one-station test above), and one still
+    // device is all a calibration sees. The world's up is the device's
+    // accelerometer: the controller's 2.1 deg from libsurvive's is its
+    // accelerometer's 2.4 deg (the static test). Bounds: the Lighthouse 2
+    // calibration's (50 mm, 2.5 deg; 40 mm, 2.5 deg; 80 mm, 2.5 deg; 2 mm,
+    // 2 deg), widened where the tracker needs it.
+    const bool tracker = std::string(c.serial) == "LHR-01B7ABC0";
+    CHECK(std::fabs(d_ours - d_json) < (tracker ? 0.12 : 0.05));
+    CHECK(rel * kDeg < (tracker ? 3.5 : 2.5));
+    CHECK(worst_p < (tracker ? 0.1 : 0.04));
+    CHECK(worst_q * kDeg < 2.5);
+    CHECK(percentile(dp_a, 0.5) < 0.08);
+    CHECK(percentile(dq_a, 0.5) * kDeg < 2.5);
+    CHECK(percentile(dp_b, 0.95) < 0.002);
+    CHECK(percentile(dq_b, 0.95) * kDeg < 2.0);
+  }
+}
+
 TEST_CASE("deixis's own calibration against libsurvive's two station sets of tracker-cal-attempt") {
   // libsurvive's LH_POSE lines (the poses it used while logging; the last
   // per channel) and its saved .json differ; ours against each, station to station.
