@@ -625,8 +625,10 @@ int run_calibrate_live(const std::string& serial, const std::string& stations_pa
   while (!g_stop) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // Enough once N s have passed and every station seen has sent its OOTX (or the limit).
-    const std::uint32_t seen = rec.channels_seen();
-    if (t >= limit || (t >= settings.still_seconds + 1.0 && seen != 0 && (rec.channels_with_ootx() & seen) == seen)) break;
+    const std::uint32_t seen = rec.channels_seen(), seen1 = rec.lh1_slots_seen();
+    const bool all_ootx = (seen | seen1) != 0 && (rec.channels_with_ootx() & seen) == seen &&
+                          (rec.lh1_slots_with_ootx() & seen1) == seen1;
+    if (t >= limit || (t >= settings.still_seconds + 1.0 && all_ootx)) break;
     if (device->read_input(r, 10) != HidStatus::ok) continue;
     rec.begin_report(r.time_ns);
     driver->handle_input(r, rec);
