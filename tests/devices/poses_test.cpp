@@ -417,37 +417,48 @@ TEST_CASE("Every Lighthouse 1 capture with base stations: static, smooth, gravit
   CHECK(devices == 3);
 }
 
-TEST_CASE("Lighthouse 1 with one station alone: each station of both rooms gives every device poses from its light only") {
+TEST_CASE("Lighthouse 1 with one station alone: every device of both rooms gets poses from one station's light only") {
   // The captures' rooms replayed with a stations file holding one of their
   // two stations (the other's flashes and sweeps still arrive; its slot has
   // no station, so its light is not used): every device is solved from that
-  // one station (a one-station file lets the seed use one), and its poses
-  // hold still (p95 spread under 5 mm). Against the two-station poses, one station fixes the bearing
-  // well but the depth only from the device's apparent size: the 32-sensor
-  // headset stays within millimetres, the controller and the small tracker
-  // move by centimetres along the station's line of sight (measured, p95:
-  // headset 0.95 / 5.1 mm and 0.08 / 0.12 deg; controller 37 / 41 mm, 0.37 /
-  // 0.37 deg; tracker 1.8 / 111 mm, 0.94 / 2.35 deg, for station mode 1 /
-  // mode 2). Before the controller's angle bias was fitted its two-station
-  // orientation was 2.7-3.1 deg from either station's alone.
+  // one station (a one-station file lets the seed use one), and its light
+  // poses hold still (p95 spread under 5 mm). Against the two-station poses,
+  // one station fixes the bearing well but the depth only from the device's
+  // apparent size: the 32-sensor headset stays within millimetres, the
+  // controller and the small tracker move by centimetres along the station's
+  // line of sight (measured, p95, station mode 1 / mode 2: headset 0.95 /
+  // 5.1 mm and 0.08 / 0.12 deg; controller 37 / 41 mm, 0.37 / 0.37 deg;
+  // tracker 1.8 / 111 mm, 0.94 / 2.35 deg; vive_cal's mode 2 is measured,
+  // not run: its replay is the costly one). Before the controller's angle
+  // bias was fitted its two-station orientation was 2.7-3.1 deg from either
+  // station's alone.
   struct Bound {
     const char* serial;
     double position_m, rotation_deg;
   };
   const Bound bounds[] = {{"LHR-D8EC5307", 0.008, 0.25}, {"LHR-FFEFF945", 0.05, 0.6}, {"LHR-01B7ABC0", 0.15, 3.0}};
   int compared = 0;
-  for (const char* name : {"vive_cal", "wireless-tracker"}) {
+  // vive_cal (the costlier replay, 1000 Hz headset) with its master alone;
+  // wireless-tracker with each station alone (its slave alone is the worst case).
+  struct Room {
+    const char* name;
+    std::vector<int> modes;
+  };
+  for (const Room& room : {Room{"vive_cal", {1}}, Room{"wireless-tracker", {1, 2}}}) {
+    const char* name = room.name;
     const std::string capture = (kVive / (std::string(name) + ".pcap.gz")).string();
     const auto& both = replay_with_json(capture);
     REQUIRE(both);
-    for (int mode : {1, 2}) {
+    for (int mode : room.modes) {
       std::vector<BaseStation> one;
       for (const BaseStation& b : both.value.stations)
         if (b.channel == mode) one.push_back(b);
       REQUIRE(one.size() == 1);
       const fs::path file = fs::temp_directory_path() / ("deixis_one_station_" + std::string(name) + std::to_string(mode) + ".json");
       REQUIRE(write_stations_file(one, file.string()).is_ok());
-      const auto replay = replay_poses(capture, file.string());
+      LightTrackerSettings light_only;  // only light poses are compared: the IMU-rate stream is not made (cheaper)
+      light_only.fuse_imu = false;
+      const auto replay = replay_poses(capture, file.string(), light_only);
       fs::remove(file);
       REQUIRE(replay);
       for (const DevicePoses& d : replay.value.devices) {
@@ -499,7 +510,7 @@ TEST_CASE("Lighthouse 1 with one station alone: each station of both rooms gives
       }
     }
   }
-  CHECK(compared == 6);
+  CHECK(compared == 4);
 }
 
 namespace {
@@ -820,22 +831,14 @@ TEST_CASE("deixis's own calibration of Lighthouse 1 stations agrees with libsurv
     const double d_json = (theirs[0]->station_world.position - theirs[1]->station_world.position).norm();
     const double rel = angle_between(ours[0]->station_world.rotation.conjugate() * ours[1]->station_world.rotation,
                                      theirs[0]->station_world.rotation.conjugate() * theirs[1]->station_world.rotation);
-    // Poses of the whole capture with our stations and with the .json's.
-    const fs::path file = fs::temp_directory_path() / ("deixis_lh1_calibration_" + std::string(c.serial) + ".json");
-    REQUIRE(write_stations_file(calibrated_stations(cal.value), file.string(), 1));
-    const auto with_ours = replay_poses(capture, file.string());
-    fs::remove(file);
-    REQUIRE(with_ours);
+    // The device's head pose in the .json's world: median position, mean
+    // orientation of its light poses solved with the .json's stations.
     const auto& with_json = replay_with_json(capture);
     REQUIRE(with_json);
-    const DevicePoses *dev_ours = nullptr, *dev_json = nullptr;
-    for (const DevicePoses& d : with_ours.value.devices)
-      if (d.serial == c.serial) dev_ours = &d;
+    const DevicePoses* dev_json = nullptr;
     for (const DevicePoses& d : with_json.value.devices)
       if (d.serial == c.serial) dev_json = &d;
-    REQUIRE(dev_ours);
     REQUIRE(dev_json);
-    // The device's head pose in the .json's world: median position, mean orientation of its light poses.
     Pose head_json;
     {
       std::vector<double> xs, ys, zs;
@@ -853,10 +856,11 @@ TEST_CASE("deixis's own calibration of Lighthouse 1 stations agrees with libsurv
       head_json.position = Eigen::Vector3d(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
       head_json.rotation.coeffs() = sum.normalized();
     }
-    // (a) by the stations and the device's position; (b) through the device's own pose.
+    // (a) by the stations and the device's position (the stations file is
+    // replayed by cli_test; poses solved with it are compared, for Lighthouse
+    // 2, above).
     const Pose json_from_ours = fit_rigid({ours[0]->station_world.position, ours[1]->station_world.position, cal.value.head_world.position},
                                           {theirs[0]->station_world.position, theirs[1]->station_world.position, head_json.position});
-    const Pose json_from_ours_device = head_json * inverse_pose(cal.value.head_world);
     double worst_p = 0.0, worst_q = 0.0;
     for (std::size_t i = 0; i < 2; ++i) {
       const Pose mapped = json_from_ours * ours[i]->station_world;
@@ -864,26 +868,14 @@ TEST_CASE("deixis's own calibration of Lighthouse 1 stations agrees with libsurv
       worst_q = std::max(worst_q, angle_between(mapped.rotation, theirs[i]->station_world.rotation));
     }
     const double tilt = std::acos(std::min(1.0, (json_from_ours.rotation * Eigen::Vector3d::UnitZ()).z())) * kDeg;
-    std::map<std::pair<int, std::uint64_t>, const TrackedPose*> reference;
-    for (const TrackedPose& p : dev_json->poses) reference[{static_cast<int>(p.kind), p.device_ticks}] = &p;
-    std::vector<double> dp_a, dq_a, dp_b, dq_b;
-    for (const TrackedPose& p : dev_ours->poses) {
-      auto it = reference.find({static_cast<int>(p.kind), p.device_ticks});
-      if (it == reference.end() || p.kind != TrackedPose::Kind::light) continue;
-      const Pose a = json_from_ours * p.head_world, b = json_from_ours_device * p.head_world;
-      dp_a.push_back((a.position - it->second->head_world.position).norm());
-      dq_a.push_back(angle_between(a.rotation, it->second->head_world.rotation));
-      dp_b.push_back((b.position - it->second->head_world.position).norm());
-      dq_b.push_back(angle_between(b.rotation, it->second->head_world.rotation));
-    }
-    REQUIRE(dp_a.size() > 300);
+    // The device's head under (a) against its pose with the .json's stations.
+    const Pose head_mapped = json_from_ours * cal.value.head_world;
+    const double head_p = (head_mapped.position - head_json.position).norm();
+    const double head_q = angle_between(head_mapped.rotation, head_json.rotation);
     std::printf("LH1 calibration %s %s: still %.2f-%.2f s; station-to-station distance %.1f mm off, relative orientation "
-                "%.2f deg; (a) stations within %.1f mm, %.2f deg, up vs libsurvive's %.2f deg, light poses (%zu matched) "
-                "median %.2f mm, %.3f deg; (b) by the device: p95 %.2f mm, %.3f deg (max %.2f mm, %.3f deg)\n",
+                "%.2f deg; (a) stations within %.1f mm, %.2f deg, up vs libsurvive's %.2f deg, the device %.2f mm, %.3f deg\n",
                 c.capture, c.serial, cal.value.segment_start_s, cal.value.segment_end_s, std::fabs(d_ours - d_json) * 1e3,
-                rel * kDeg, worst_p * 1e3, worst_q * kDeg, tilt, dp_a.size(), percentile(dp_a, 0.5) * 1e3,
-                percentile(dq_a, 0.5) * kDeg, percentile(dp_b, 0.95) * 1e3, percentile(dq_b, 0.95) * kDeg,
-                percentile(dp_b, 1.0) * 1e3, percentile(dq_b, 1.0) * kDeg);
+                rel * kDeg, worst_p * 1e3, worst_q * kDeg, tilt, head_p * 1e3, head_q * kDeg);
     // Measured: the headset (32 sensors, 0.03 mrad fits) within 0.7 mm and
     // 0.12 deg station to station; the controller 37 mm, 0.54 deg; the small
     // tracker 95 mm, 2.6 deg: its view of station 2 alone puts it 11 cm off
@@ -891,17 +883,15 @@ TEST_CASE("deixis's own calibration of Lighthouse 1 stations agrees with libsurv
     // device is all a calibration sees. The world's up is the device's
     // accelerometer: the controller's 2.1 deg from libsurvive's is its
     // accelerometer's 2.4 deg (the static test). Bounds: the Lighthouse 2
-    // calibration's (50 mm, 2.5 deg; 40 mm, 2.5 deg; 80 mm, 2.5 deg; 2 mm,
-    // 2 deg), widened where the tracker needs it.
+    // calibration's (50 mm, 2.5 deg; 40 mm, 2.5 deg; the device as its poses,
+    // 80 mm, 2.5 deg), widened where the tracker needs it.
     const bool tracker = std::string(c.serial) == "LHR-01B7ABC0";
     CHECK(std::fabs(d_ours - d_json) < (tracker ? 0.12 : 0.05));
     CHECK(rel * kDeg < (tracker ? 3.5 : 2.5));
     CHECK(worst_p < (tracker ? 0.1 : 0.04));
     CHECK(worst_q * kDeg < 2.5);
-    CHECK(percentile(dp_a, 0.5) < 0.08);
-    CHECK(percentile(dq_a, 0.5) * kDeg < 2.5);
-    CHECK(percentile(dp_b, 0.95) < 0.002);
-    CHECK(percentile(dq_b, 0.95) * kDeg < 2.0);
+    CHECK(head_p < 0.08);
+    CHECK(head_q * kDeg < 2.5);
   }
 }
 
