@@ -180,18 +180,22 @@ def sample_pairs(takes, rng, n_pairs, touch_share=None):
     return pairs
 
 
-def build_clips(takes, pairs, rng, input_kind='angle', with_targets=False, length=CLIP_LENGTH):
+def build_clips(takes, pairs, rng, input_kind='angle', with_targets=False, length=CLIP_LENGTH,
+                touch_scales=True):
     """Clips for the given pairs; touching takes (with pos-rot input, all takes: section
     5.1.1) get a random scale in {0.9, 1, 1.1} each, user and avatar independently.
 
     with_targets adds the avatar's target tracks and output scales (pair_clips);
     the random draws, and so the clips, are the same either way. length: frames per
     clip (30, the paper's; longer clips give closed-loop training longer rollouts).
+    touch_scales False: no scaling of touching takes (issue 16: scaling the target's
+    distance with the scale input teaches a depth set by the scale; with several
+    body sizes in the data the sizes are there without it). Pos-rot takes keep it.
     """
     parts = []
     for i, j in pairs:
         a, b = takes[i], takes[j]
-        if a.touching or input_kind == 'posrot':
+        if input_kind == 'posrot' or (a.touching and touch_scales):
             a = scaled(a, TOUCH_SCALES[rng.integers(3)])
             b = scaled(b, TOUCH_SCALES[rng.integers(3)])
         parts.append(pair_clips(a, b, input_kind, with_targets, length))

@@ -23,6 +23,7 @@ OPTIONAL_FLAGS = [('input', 'angle'), ('tip_weight', 0.0), ('smooth_weight', 0.0
                   ('velocity_weight', 0.0), ('closed_loop_prob', 0.0), ('closed_loop_start', 0),
                   ('closed_loop_ramp', 0), ('clip_frames', 30), ('long_clips_from', -1),
                   ('long_clips_after_min', -1.0), ('init', None), ('touch_share', -1.0), ('gating_lr_mult', 1.0),
+                  ('no_touch_scaling', False),
                   ('snapshot_every_min', 0.0)]
 
 
@@ -49,7 +50,8 @@ def train_command(args):
     for key, default in OPTIONAL_FLAGS:
         value = args.get(key, default)
         if value != default and value is not None:
-            flags += ['--' + key.replace('_', '-'), value if isinstance(value, str) else repr(value)]
+            flag = '--' + key.replace('_', '-')
+            flags += [flag] if value is True else [flag, value if isinstance(value, str) else repr(value)]
     return 'cd weights/training && /usr/bin/python3 train.py ' + ' '.join(flags)
 
 

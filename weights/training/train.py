@@ -284,7 +284,8 @@ def epoch_data(args, easy_takes, hard_takes, easy_clips, epoch, length=None):
     else:
         share = getattr(args, 'touch_share', -1.0)
         hard = build_clips(hard_takes, sample_pairs(hard_takes, rng, args.hard_pairs, share if share >= 0 else None), rng,
-                           args.input, with_targets, length or getattr(args, 'clip_frames', CLIP_LENGTH))
+                           args.input, with_targets, length or getattr(args, 'clip_frames', CLIP_LENGTH),
+                           not getattr(args, 'no_touch_scaling', False))
         # Single-target clips stay in the mix so the easy task is not forgotten.
         keep = rng.permutation(len(easy_clips[0]))[:len(hard[0]) // 2]
         parts = [np.concatenate([h, e[keep]]) for h, e in zip(hard, easy_clips)]
@@ -351,6 +352,9 @@ def main(argv=None):
     p.add_argument('--touch-share', type=float, default=-1.0,
                    help='if in 0..1, the share of touching pairs among the two-target clips (default: '
                         'categories equally likely)')
+    p.add_argument('--no-touch-scaling', action='store_true',
+                   help='no 0.9/1/1.1 scaling of touching takes (section 3.3; issue 16: it scales the target '
+                        'distance with the scale input)')
     p.add_argument('--gating-lr-mult', type=float, default=1.0,
                    help="the gating network's learning rate over the rest's (issue 16)")
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
@@ -380,13 +384,14 @@ def main(argv=None):
     if closed_loop and (args.input != 'angle' or args.model != 'moe'):
         raise SystemExit('--closed-loop-prob needs --model moe --input angle (the avatar row from the output)')
     easy_clips = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input,
-                             with_targets=closed_loop, length=args.clip_frames)
+                             with_targets=closed_loop, length=args.clip_frames,
+                             touch_scales=not args.no_touch_scaling)
     # Two-phase schedule: the single-target clips at both lengths (the same pairs).
     easy_short = None
     if two_phase(args):
         rng0 = np.random.default_rng([args.seed, 424242])
         easy_short = build_clips(easy_takes, sample_pairs(easy_takes, rng0, args.easy_pairs), rng0, args.input,
-                                 with_targets=True, length=CLIP_LENGTH)
+                                 with_targets=True, length=CLIP_LENGTH, touch_scales=not args.no_touch_scaling)
     print(f'{len(takes)} takes, {len(easy_clips[0])} single-target clips '
           f'({time.time() - t_load:.1f} s)', flush=True)
 

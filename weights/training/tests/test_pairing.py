@@ -118,6 +118,19 @@ class SizesAndPosRot(unittest.TestCase):
             self.assertLess(abs(touching - share), 0.06, share)
         self.assertLess(abs(np.mean([takes[i].touching for i, _ in old]) - 0.5), 0.1)
 
+    def test_no_touch_scaling(self):
+        grid = g.single_targets(True)
+        takes = [g.generate_take(Body(h), g.TRAINING_STYLE, 'touch_one', [grid[k]], np.random.default_rng(k),
+                                 noise=False) for k, h in enumerate((1.50, 1.90))]
+        plain = [P.pair_clips(takes[0], takes[1], 'angle')]
+        off = P.build_clips(takes, [(0, 1)], np.random.default_rng(0), 'angle', touch_scales=False)
+        for a, b in zip(off, plain[0]):
+            np.testing.assert_array_equal(a, b.astype(np.float32))          # the takes as they are
+        # With the scaling some draw of 0.9 or 1.1 changes the scale input (last column).
+        on = P.build_clips(takes, [(0, 1)] * 6, np.random.default_rng(0), 'angle')
+        self.assertGreater(len(np.unique(np.round(on[0][:, :, 15], 5))), 1)
+        self.assertEqual(len(np.unique(np.round(off[0][:, :, 15], 5))), 1)
+
     def test_posrot_rows_and_scales(self):
         a, b = two_takes('point_two')
         rows = P.posrot_rows(a)

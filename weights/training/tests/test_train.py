@@ -355,6 +355,8 @@ class ShipCommand(unittest.TestCase):
         args = dict(self.BASE, tip_weight=15.0, closed_loop_prob=1.0, clip_frames=50, long_clips_after_min=41.0)
         self.assertEqual(ship.train_command(args), self.PLAIN.format(b='59.7', h='3000')
                          + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-after-min 41.0')
+        self.assertEqual(ship.train_command(dict(self.BASE, no_touch_scaling=True, gating_lr_mult=5.0)),
+                         self.PLAIN.format(b='59.7', h='3000') + ' --gating-lr-mult 5.0 --no-touch-scaling')
         info = {'args': args, 'stopped_by_budget': True, 'epochs_done': 740, 'switch_epoch': 625}
         self.assertEqual(ship.train_command(ship.exact_args(info)), self.PLAIN.format(b='1000000000.0', h='730')
                          + ' --tip-weight 15.0 --closed-loop-prob 1.0 --clip-frames 50 --long-clips-from 625')
