@@ -23,7 +23,7 @@ OPTIONAL_FLAGS = [('input', 'angle'), ('tip_weight', 0.0), ('smooth_weight', 0.0
                   ('velocity_weight', 0.0), ('closed_loop_prob', 0.0), ('closed_loop_start', 0),
                   ('closed_loop_ramp', 0), ('clip_frames', 30), ('long_clips_from', -1),
                   ('long_clips_after_min', -1.0), ('init', None), ('touch_share', -1.0), ('gating_lr_mult', 1.0),
-                  ('no_touch_scaling', False),
+                  ('no_touch_scaling', False), ('closed_loop_lr', -1.0),
                   ('snapshot_every_min', 0.0)]
 
 

@@ -120,6 +120,27 @@ def switch_epoch_now(args, epoch, elapsed_s, known):
     return None
 
 
+def closed_loop_start(args, switch_epoch=None):
+    """The first epoch of the closed loop (the switch epoch of a two-phase schedule,
+    else --closed-loop-start), or None while it is not known or there is none."""
+    if getattr(args, 'closed_loop_prob', 0.0) <= 0.0:
+        return None
+    if two_phase(args):
+        return switch_epoch
+    return getattr(args, 'closed_loop_start', 0)
+
+
+def scheduled_lr(args, epoch, switch_epoch=None):
+    """--lr decaying by LR_DECAY an epoch; with --closed-loop-lr, at most that from
+    the closed loop's first epoch on (issue 16: run F's closed loop diverged at 0.016)."""
+    lr = args.lr * LR_DECAY ** epoch
+    cap = getattr(args, 'closed_loop_lr', -1.0)
+    start = closed_loop_start(args, switch_epoch)
+    if cap > 0 and start is not None and epoch >= start:
+        lr = min(lr, cap)
+    return lr
+
+
 def reconstruction_loss(y_hat, y):
     """Eq. 5: L1 norm over the 21 numbers, averaged over the 10 frames and the batch."""
     return (y_hat - y).abs().sum(-1).mean()
@@ -236,7 +257,7 @@ class Trainer:
             self.ema.load_state_dict(st['ema'])
 
     def set_lr(self):
-        lr = self.args.lr * LR_DECAY ** self.epoch
+        lr = scheduled_lr(self.args, self.epoch, self.switch_epoch)
         for opt in (self.opt_g, self.opt_d):
             for g in opt.param_groups:
                 g['lr'] = lr * g.get('lr_mult', 1.0)
@@ -357,6 +378,9 @@ def main(argv=None):
                         'distance with the scale input)')
     p.add_argument('--gating-lr-mult', type=float, default=1.0,
                    help="the gating network's learning rate over the rest's (issue 16)")
+    p.add_argument('--closed-loop-lr', type=float, default=-1.0,
+                   help='if > 0, the learning rate is at most this from the closed loop\'s first epoch on '
+                        '(the switch epoch of a two-phase schedule)')
     p.add_argument('--snapshot-every-min', type=float, default=0.0,
                    help='if > 0, copy the checkpoint to OUT/snapshots/ every this many training minutes')
     args = p.parse_args(argv)
@@ -414,8 +438,8 @@ def main(argv=None):
             stopped_by_budget = True
             break
         t0 = time.time()
-        lr = tr.set_lr()
         tr.switch_epoch = switch_epoch_now(args, tr.epoch, tr.elapsed, tr.switch_epoch)
+        lr = tr.set_lr()
         if easy_short is not None and (tr.switch_epoch is None or tr.epoch < tr.switch_epoch):
             data = epoch_data(args, easy_takes, hard_takes, easy_short, tr.epoch, CLIP_LENGTH)
         else:

@@ -320,12 +320,32 @@ class Options(unittest.TestCase):
                              [(30, 0.0), (40, 0.5)])
             self.assertEqual(two_ph['history'][0]['rec'], plain['history'][0]['rec'])
             self.assertTrue(all(np.isfinite(h['rec']) for h in two_ph['history']))
+            # --closed-loop-lr caps the rate from the switch on: the run's own history.
+            train.main(common + ['--out', os.path.join(d, 'capped'), '--epochs-hard', '3', '--closed-loop-prob', '1',
+                                 '--clip-frames', '40', '--long-clips-from', '1', '--closed-loop-lr', '2e-3'])
+            capped = hist(os.path.join(d, 'capped'))['history']
+            self.assertEqual([h['lr'] for h in capped], [1e-2, 2e-3, 2e-3])
+            self.assertEqual(capped[0]['rec'], plain['history'][0]['rec'])
             # By time: the first epoch that starts past the minutes, then kept (resume).
             by_time = args(long_clips_after_min=41.0)
             self.assertEqual([train.switch_epoch_now(by_time, e, t, None) for e, t in ((600, 2459.0), (601, 2460.0))],
                              [None, 601])
             self.assertEqual(train.switch_epoch_now(by_time, 700, 10.0, 601), 601)
             self.assertEqual(train.switch_epoch_now(args(long_clips_from=5), 0, 0.0, None), 5)
+
+    def test_closed_loop_lr_caps_from_the_closed_loop_on(self):
+        decay = train.LR_DECAY
+        # Plain closed loop from --closed-loop-start 4: the decayed rate before, the cap after.
+        a = args(lr=1e-2, closed_loop_prob=1.0, closed_loop_start=4, closed_loop_lr=5e-3)
+        self.assertEqual([train.scheduled_lr(a, e) for e in (0, 3, 4, 9)], [1e-2, 1e-2 * decay ** 3, 5e-3, 5e-3])
+        # A cap above the decayed rate changes nothing; no cap, no closed loop: the decay alone.
+        self.assertEqual(train.scheduled_lr(args(lr=1e-2, closed_loop_prob=1.0, closed_loop_lr=0.5), 7),
+                         1e-2 * decay ** 7)
+        self.assertEqual(train.scheduled_lr(args(lr=1e-2, closed_loop_lr=5e-3), 7), 1e-2 * decay ** 7)
+        # Two-phase: nothing until the switch epoch is known, then from it.
+        tp = args(lr=1e-2, closed_loop_prob=1.0, long_clips_after_min=41.0, closed_loop_lr=5e-3)
+        self.assertEqual(train.scheduled_lr(tp, 600, None), 1e-2 * decay ** 600)
+        self.assertEqual([train.scheduled_lr(tp, e, 601) for e in (600, 601)], [1e-2 * decay ** 600, 5e-3])
 
     def test_clip_frames_must_leave_output_frames(self):
         # Refused by name before any take is read (no takes folder needed).
