@@ -460,6 +460,12 @@ def main(argv=None):
         before = tr.elapsed
         tr.elapsed += time.time() - t0
         rec, gen, dis = sums / max(n, 1)
+        if not np.isfinite(sums).all():
+            # Diverged (issue 16's run H: the closed loop at lr 0.008): stop before the
+            # checkpoint is overwritten, so it and the snapshots keep the last finite epoch.
+            sys.exit(f'train.py: epoch {tr.epoch + 1}: a loss is not finite (rec {rec:.4g}, gen {gen:.4g}, '
+                     f'dis {dis:.4g}); {args.out}/checkpoint.pt stays at epoch {tr.epoch} '
+                     '(try a lower --lr or --closed-loop-lr)')
         phase = 'easy' if tr.epoch < args.epochs_easy else 'hard'
         tr.history.append({'epoch': tr.epoch, 'phase': phase, 'lr': lr, 'batches': n, 'feed_prob': feed,
                            'clip_frames': int(data[0].shape[1]),

@@ -347,6 +347,31 @@ class Options(unittest.TestCase):
         self.assertEqual(train.scheduled_lr(tp, 600, None), 1e-2 * decay ** 600)
         self.assertEqual([train.scheduled_lr(tp, e, 601) for e in (600, 601)], [1e-2 * decay ** 600, 5e-3])
 
+    def test_a_diverged_run_stops_and_keeps_its_last_finite_checkpoint(self):
+        torch.set_num_threads(1)
+        with tempfile.TemporaryDirectory() as d:
+            takes_dir = os.path.join(d, 'takes')
+            os.makedirs(takes_dir)
+            grid, two = g.single_targets(True), g.two_target_grid(True)
+            for k, (cat, tg) in enumerate([('touch_one', [grid[0]]), ('touch_one', [grid[5]]),
+                                           ('touch_two', [two[0], two[4]]), ('touch_two', [two[2], two[9]])]):
+                write_take(g.generate_take(Body(1.7), g.TRAINING_STYLE, cat, tg, np.random.default_rng(k)),
+                           os.path.join(takes_dir, f'{k}.csv'))
+            out = os.path.join(d, 'run')
+            common = ['--takes', takes_dir, '--out', out, '--epochs-easy', '0', '--easy-pairs', '2',
+                      '--hard-pairs', '4', '--batch', '2']
+            with contextlib.redirect_stdout(io.StringIO()):
+                train.main(common + ['--epochs-hard', '1', '--lr', '1e-3'])  # one finite epoch
+            # Resumed at a learning rate no run survives: the weights overflow in the next epoch.
+            with contextlib.redirect_stdout(io.StringIO()), self.assertRaises(SystemExit) as e:
+                train.main(common + ['--epochs-hard', '5', '--lr', '1e30', '--resume'])
+            message = str(e.exception.code)
+            self.assertIn('train.py: epoch 2: a loss is not finite', message)
+            st = torch.load(os.path.join(out, 'checkpoint.pt'))
+            self.assertEqual(st['epoch'], 1)
+            self.assertTrue(all(np.isfinite([h['rec'], h['gen'], h['dis']]).all() for h in st['history']))
+            self.assertTrue(all(torch.isfinite(v).all() for v in st['model'].values() if v.is_floating_point()))
+
     def test_clip_frames_must_leave_output_frames(self):
         # Refused by name before any take is read (no takes folder needed).
         err = io.StringIO()
