@@ -24,6 +24,19 @@ def args(**kw):
     return argparse.Namespace(**base)
 
 
+def tiny_touch_takes(folder):
+    """Four touching takes (one and two targets, 1.45 and 1.95 m) in FOLDER/takes,
+    for the tiny training runs; returns that folder."""
+    takes_dir = os.path.join(folder, 'takes')
+    os.makedirs(takes_dir)
+    grid, two = g.single_targets(True), g.two_target_grid(True)
+    for k, (h, cat, tg) in enumerate([(1.45, 'touch_one', [grid[0]]), (1.95, 'touch_one', [grid[5]]),
+                                      (1.45, 'touch_two', [two[0], two[4]]), (1.95, 'touch_two', [two[2], two[9]])]):
+        write_take(g.generate_take(Body(h), g.TRAINING_STYLE, cat, tg, np.random.default_rng(k)),
+                   os.path.join(takes_dir, f'{k}.csv'))
+    return takes_dir
+
+
 class Windows(unittest.TestCase):
     def test_teacher_forced_windows(self):
         # Row value = frame index, so each window shows which frames it holds.
@@ -268,14 +281,7 @@ class Options(unittest.TestCase):
     def test_snapshots_and_weights_in_a_tiny_run(self):
         torch.set_num_threads(1)
         with tempfile.TemporaryDirectory() as d:
-            takes_dir = os.path.join(d, 'takes')
-            os.makedirs(takes_dir)
-            grid, two = g.single_targets(True), g.two_target_grid(True)
-            for k, (h, cat, tg) in enumerate([(1.45, 'touch_one', [grid[0]]), (1.95, 'touch_one', [grid[5]]),
-                                              (1.45, 'touch_two', [two[0], two[4]]),
-                                              (1.95, 'touch_two', [two[2], two[9]])]):
-                write_take(g.generate_take(Body(h), g.TRAINING_STYLE, cat, tg, np.random.default_rng(k)),
-                           os.path.join(takes_dir, f'{k}.csv'))
+            takes_dir = tiny_touch_takes(d)
             out = os.path.join(d, 'run')
             train.main(['--takes', takes_dir, '--out', out, '--epochs-easy', '1', '--epochs-hard', '1',
                         '--easy-pairs', '2', '--hard-pairs', '2', '--batch', '2', '--tip-weight', '5',
@@ -300,14 +306,7 @@ class Options(unittest.TestCase):
         # exactly), then --clip-frames clips with the closed loop ramping from the switch.
         torch.set_num_threads(1)
         with tempfile.TemporaryDirectory() as d:
-            takes_dir = os.path.join(d, 'takes')
-            os.makedirs(takes_dir)
-            grid, two = g.single_targets(True), g.two_target_grid(True)
-            for k, (h, cat, tg) in enumerate([(1.45, 'touch_one', [grid[0]]), (1.95, 'touch_one', [grid[5]]),
-                                              (1.45, 'touch_two', [two[0], two[4]]),
-                                              (1.95, 'touch_two', [two[2], two[9]])]):
-                write_take(g.generate_take(Body(h), g.TRAINING_STYLE, cat, tg, np.random.default_rng(k)),
-                           os.path.join(takes_dir, f'{k}.csv'))
+            takes_dir = tiny_touch_takes(d)
             common = ['--takes', takes_dir, '--epochs-easy', '0', '--easy-pairs', '2', '--hard-pairs', '2',
                       '--batch', '2', '--tip-weight', '5', '--jerk-weight', '1', '--lr', '1e-2']
             hist = lambda out: torch.load(os.path.join(out, 'checkpoint.pt'))
@@ -350,13 +349,7 @@ class Options(unittest.TestCase):
     def test_a_diverged_run_stops_and_keeps_its_last_finite_checkpoint(self):
         torch.set_num_threads(1)
         with tempfile.TemporaryDirectory() as d:
-            takes_dir = os.path.join(d, 'takes')
-            os.makedirs(takes_dir)
-            grid, two = g.single_targets(True), g.two_target_grid(True)
-            for k, (cat, tg) in enumerate([('touch_one', [grid[0]]), ('touch_one', [grid[5]]),
-                                           ('touch_two', [two[0], two[4]]), ('touch_two', [two[2], two[9]])]):
-                write_take(g.generate_take(Body(1.7), g.TRAINING_STYLE, cat, tg, np.random.default_rng(k)),
-                           os.path.join(takes_dir, f'{k}.csv'))
+            takes_dir = tiny_touch_takes(d)
             out = os.path.join(d, 'run')
             common = ['--takes', takes_dir, '--out', out, '--epochs-easy', '0', '--easy-pairs', '2',
                       '--hard-pairs', '4', '--batch', '2']
